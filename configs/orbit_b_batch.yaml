@@ -1,0 +1,9 @@
+# Orbit B, the study's set-up: full DSN range + Doppler and a 1e-9 m/s^2 (per 60 s shot) accelerometer.
+problem: ../problems/orex_orbit_b.yaml
+estimator: batch
+seed: 1
+dsn: full
+measurements: [range, doppler, accelerometer]
+accelerometer_sigma_mps2: 1.0e-9
+process_noise_sigma_mps2: 5.0e-9   # white stochastic acceleration per 60 s interval, spacecraft frame
+weights: {range: 1.0, doppler: 1.0, accelerometer: 1.0}

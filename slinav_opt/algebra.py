@@ -1,0 +1,92 @@
+"""Vector algebra that works on numpy arrays and CasADi symbols alike.
+
+Physical models are written once against these helpers, so the truth
+simulation (numpy or compiled CasADi), the batch NLP and the Kalman filter
+evaluate the very same expressions. Vectors are numpy shape (3,) or CasADi
+column (3, 1); matrices are 3x3 in both.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+_CA_TYPES = (ca.SX, ca.MX, ca.DM)
+
+
+def is_symbolic(*xs) -> bool:
+    return any(isinstance(x, _CA_TYPES) for x in xs)
+
+
+def sqrt(x):
+    return ca.sqrt(x) if is_symbolic(x) else np.sqrt(x)
+
+
+def sin(x):
+    return ca.sin(x) if is_symbolic(x) else np.sin(x)
+
+
+def cos(x):
+    return ca.cos(x) if is_symbolic(x) else np.cos(x)
+
+
+def atan2(y, x):
+    return ca.atan2(y, x) if is_symbolic(y, x) else np.arctan2(y, x)
+
+
+def fmax(a, b):
+    return ca.fmax(a, b) if is_symbolic(a, b) else np.maximum(a, b)
+
+
+def tanh(x):
+    return ca.tanh(x) if is_symbolic(x) else np.tanh(x)
+
+
+def vec(a, b, c):
+    """A 3-vector from three scalars."""
+    if is_symbolic(a, b, c):
+        return ca.vertcat(a, b, c)
+    return np.array([a, b, c], dtype=float)
+
+
+def mat(rows):
+    """A 3x3 matrix from nested rows of scalars."""
+    flat = [x for r in rows for x in r]
+    if is_symbolic(*flat):
+        return ca.vertcat(*[ca.horzcat(*r) for r in rows])
+    return np.array(rows, dtype=float)
+
+
+def dot(a, b):
+    if is_symbolic(a, b):
+        return ca.dot(a, b)
+    return float(np.dot(a, b)) if np.ndim(a) == 1 else np.sum(a * b, axis=-1)
+
+
+def cross(a, b):
+    return ca.cross(a, b) if is_symbolic(a, b) else np.cross(a, b)
+
+
+def norm(a):
+    return ca.norm_2(a) if is_symbolic(a) else np.linalg.norm(a)
+
+
+def unit(a):
+    return a / norm(a)
+
+
+def mtimes(m, x):
+    return ca.mtimes(m, x) if is_symbolic(m, x) else m @ x
+
+
+def transpose(m):
+    return m.T
+
+
+def row(m, i):
+    """Row i of a matrix as a 3-vector."""
+    return m[i, :].T if is_symbolic(m) else m[i, :]
+
+
+def component(v, i):
+    return v[i]

@@ -1,0 +1,402 @@
+"""Typed, validated configuration: the only place YAML is read.
+
+Two kinds of file:
+
+* a *problem* (``problems/*.yaml``): the arc, Bennu, the spacecraft, the
+  stations, the attitude and tracking rules, and the fidelity of the truth
+  world and of the estimators' models;
+* a *run* (``configs/*.yaml``): which problem, which estimator, which
+  measurements, weights, process noise and seed.
+
+Every default lives here, in the model fields, with its unit in the key name
+and its source in the description. Unknown keys, wrong types, non-finite
+numbers and out-of-range values are rejected with a :class:`ConfigError` whose
+one-line message names the file, the key path and what was expected.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+from datetime import datetime
+import math
+from pathlib import Path
+from typing import Annotated, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+
+class ConfigError(ValueError):
+    """A configuration file is missing, unreadable or invalid (one-line message)."""
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+
+PositiveFloat = Annotated[float, Field(gt=0)]
+NonNegFloat = Annotated[float, Field(ge=0)]
+Fraction = Annotated[float, Field(ge=0, le=1)]
+Vec3 = tuple[float, float, float]
+
+
+# ---------------------------------------------------------------- problem --
+class Arc(_Frozen):
+    start_utc: str = Field(description="arc start, ISO UTC")
+    end_utc: str = Field(description="arc end, ISO UTC")
+    grid_step_s: PositiveFloat = Field(60.0, description="sampling step of environment and truth records")
+
+
+class Osculating(_Frozen):
+    """Heliocentric osculating elements of Bennu (ECLIPJ2000), FACTS.md."""
+
+    epoch_utc: str
+    a_au: PositiveFloat
+    e: Annotated[float, Field(ge=0, lt=1)]
+    i_deg: float
+    raan_deg: float
+    argp_deg: float
+    mean_anomaly_deg: float
+
+
+class BennuEphemeris(_Frozen):
+    source: Literal["builtin", "spk"] = "builtin"
+    spk_path: str | None = Field(None, description="Bennu SPK (NAIF id 2101955) when source is spk")
+    osculating: Osculating | None = None
+    perturbing_bodies: tuple[int, ...] = Field(
+        (1, 2, 3, 4, 5, 6, 7, 8), description="NAIF barycentre ids whose gravity perturbs Bennu's heliocentric orbit"
+    )
+
+    @model_validator(mode="after")
+    def _needs_source(self):
+        if self.source == "spk" and not self.spk_path:
+            raise ValueError("source 'spk' needs spk_path")
+        if self.source == "builtin" and self.osculating is None:
+            raise ValueError("source 'builtin' needs osculating elements")
+        return self
+
+
+class Bennu(_Frozen):
+    gm_m3ps2: PositiveFloat = Field(4.8904809975, description="FDS value 4.8904809975e-9 km^3/s^2 (FACTS.md)")
+    reference_radius_m: PositiveFloat = Field(260.0, description="SH reference radius (UNVERIFIED, FACTS.md)")
+    radii_m: Vec3 = Field((283.065, 271.215, 249.720), description="bennu_v16.tpc")
+    pole_ra_deg: float = 85.46097
+    pole_dec_deg: float = -60.35860
+    pm_deg: Vec3 = Field((140.68835, 2011.145755336826, 1.815e-6), description="W0, W1 /day, W2 /day^2 (bennu_v16.tpc)")
+    gravity_file: str = Field("data/bennu_gravity_particles_deg10.csv", description="normalized C,S, relative to the problem file")
+    albedo: Fraction = Field(0.02, description="Rozitis et al. 2020")
+    emissivity: Fraction = Field(0.95, description="Rozitis et al. 2020")
+    ephemeris: BennuEphemeris
+
+
+class Plate(_Frozen):
+    name: str
+    normal_sc: Vec3
+    area_m2: PositiveFloat
+    specular: Fraction
+    diffuse: Fraction
+
+    @model_validator(mode="after")
+    def _physical(self):
+        if self.specular + self.diffuse > 1:
+            raise ValueError("specular + diffuse must not exceed 1")
+        if math.fsum(c * c for c in self.normal_sc) == 0:
+            raise ValueError("normal_sc must be non-zero")
+        return self
+
+
+class Dish(_Frozen):
+    """High-gain antenna as a concave paraboloid opening along +X."""
+
+    diameter_m: PositiveFloat = 2.1
+    depth_m: PositiveFloat = 0.4
+    specular: Fraction = 0.408
+    diffuse: Fraction = 0.102
+    rings: Annotated[int, Field(ge=1, le=50)] = 4
+    sectors: Annotated[int, Field(ge=3, le=72)] = 8
+
+
+class Arrays(_Frozen):
+    """Two Sun-tracking solar arrays on +/-Y (two-axis gimbals)."""
+
+    area_each_m2: PositiveFloat = 4.25
+    front_specular: Fraction = 0.088
+    front_diffuse: Fraction = 0.022
+    back_specular: Fraction = 0.0
+    back_diffuse: Fraction = 0.05
+
+
+class Spacecraft(_Frozen):
+    mass_kg: PositiveFloat = Field(1200.0, description="mass at Bennu (UNVERIFIED, FACTS.md)")
+    plates: tuple[Plate, ...]
+    dish: Dish = Dish()
+    arrays: Arrays = Arrays()
+
+
+class Orbit(_Frozen):
+    """Initial truth orbit: circular, terminator plane, normal along the Sun direction."""
+
+    radius_m: PositiveFloat
+    argument_of_latitude_deg: float = Field(0.0, description="phase at arc start, from the ecliptic-north side")
+
+
+class Attitude(_Frozen):
+    daily_pass_start_h: Annotated[float, Field(ge=0, lt=24)] = Field(
+        description="hours after each arc day starts at which the HGA Earth-pointing window opens"
+    )
+    pass_duration_h: Annotated[float, Field(gt=0, le=12)] = 5.0
+    slew_duration_s: Annotated[float, Field(ge=0, le=7200)] = 1200.0
+    imaging_sweeps_per_day: Annotated[int, Field(ge=0, le=12)] = 0
+    imaging_sweep_duration_s: Annotated[float, Field(ge=0, le=14400)] = 3600.0
+    imaging_sweep_amplitude_deg: Annotated[float, Field(ge=0, le=60)] = 15.0
+
+
+class Station(_Frozen):
+    name: str
+    itrf93_m: Vec3
+
+
+class Tracking(_Frozen):
+    elevation_mask_deg: Annotated[float, Field(ge=0, lt=90)] = 10.0
+    cadence_s: PositiveFloat = 60.0
+    doppler_count_s: PositiveFloat = 60.0
+    range_sigma_m: PositiveFloat = Field(3.0, description="FACTS.md DSN")
+    doppler_sigma_mps: PositiveFloat = Field(1.0e-4, description="0.1 mm/s at 60 s count (FACTS.md)")
+    reduced_drop_passes: tuple[Annotated[int, Field(ge=1)], ...] = Field(
+        (), description="1-based pass numbers removed in the reduced-DSN schedule"
+    )
+
+
+class Accelerometer(_Frozen):
+    sample_s: PositiveFloat = 60.0
+    substeps: Annotated[int, Field(ge=1, le=600)] = 60
+    bias_mps2: Vec3 = (0.0, 0.0, 0.0)
+    scale_factor: Vec3 = (0.0, 0.0, 0.0)
+    misalignment_rad: Vec3 = (0.0, 0.0, 0.0)
+    nonorthogonality_rad: Vec3 = (0.0, 0.0, 0.0)
+
+
+class SrpTruth(_Frozen):
+    self_shadowing: bool = True
+    single_bounce: bool = True
+    optical_perturbation_rel: Fraction = Field(0.1, description="1-sigma relative error of truth optical coefficients")
+    perturbation_seed: Annotated[int, Field(ge=0)] = 7
+    dish_facets_rings: Annotated[int, Field(ge=1, le=50)] = 8
+    dish_facets_sectors: Annotated[int, Field(ge=3, le=72)] = 24
+
+
+class Thermal(_Frozen):
+    enabled: bool = True
+    recoil_fraction: Fraction = Field(0.3, description="fraction of absorbed power re-radiated asymmetrically")
+
+
+class Truth(_Frozen):
+    gravity_degree: Annotated[int, Field(ge=0, le=40)] = 16
+    synthetic_seed: Annotated[int, Field(ge=0)] = 2019
+    srp: SrpTruth = SrpTruth()
+    thermal: Thermal = Thermal()
+    body_facets: Annotated[int, Field(ge=8, le=5000)] = 400
+    rtol: Annotated[float, Field(gt=0, le=1e-6)] = 1e-12
+
+
+class FilterModel(_Frozen):
+    gravity_degree: Annotated[int, Field(ge=0, le=40)] = 3
+    gm_relative_offset: float = Field(0.0015, description="filter Gm = truth Gm x (1 + offset); 0.15 % in the study")
+    gm_relative_sigma: NonNegFloat = 0.0015
+    albedo: bool = True
+    body_facets: Annotated[int, Field(ge=8, le=5000)] = 48
+
+
+class InitialErrors(_Frozen):
+    position_sigma_m: PositiveFloat
+    velocity_sigma_mps: PositiveFloat
+
+
+class Problem(_Frozen):
+    name: str
+    description: str = ""
+    arc: Arc
+    bennu: Bennu
+    spacecraft: Spacecraft
+    orbit: Orbit
+    attitude: Attitude
+    stations: tuple[Station, ...] = Field(min_length=1)
+    tracking: Tracking = Tracking()
+    accelerometer: Accelerometer = Accelerometer()
+    truth: Truth = Truth()
+    filter: FilterModel = FilterModel()
+    initial_errors: InitialErrors
+    kernels: tuple[str, ...] = Field((), description="extra SPICE kernels, relative to the problem file")
+    source_dir: str = Field("", description="set by the loader: folder of the problem file")
+
+    @model_validator(mode="after")
+    def _unique_stations(self):
+        names = [s.name for s in self.stations]
+        if len(set(names)) != len(names):
+            raise ValueError("station names must be unique")
+        return self
+
+    def resolve(self, relative: str) -> Path:
+        """A path named in this problem, relative to the problem file's folder."""
+        p = Path(relative).expanduser()
+        return p if p.is_absolute() else Path(self.source_dir) / p
+
+
+# -------------------------------------------------------------------- run --
+Measurement = Literal["range", "doppler", "accelerometer"]
+
+
+class Weights(_Frozen):
+    """Multipliers on the measurement sigmas (1 = the configured sigma)."""
+
+    range: PositiveFloat = 1.0
+    doppler: PositiveFloat = 1.0
+    accelerometer: PositiveFloat = 1.0
+
+
+class BatchSettings(_Frozen):
+    node_step_s: PositiveFloat = 60.0
+    substeps: Annotated[int, Field(ge=1, le=100)] = 1
+    hessian: Literal["gauss-newton", "exact"] = "gauss-newton"
+    max_iter: Annotated[int, Field(ge=1, le=1000)] = 50
+    tol: PositiveFloat = 1e-8
+    linear_solver: Literal["mumps", "ma27", "ma57", "ma97"] = "mumps"
+    estimate: tuple[Literal["gm", "srp_scale", "accel_bias"], ...] = ()
+    consider: tuple[Literal["gm", "srp_scale", "accel_bias"], ...] = ()
+    srp_scale_sigma: PositiveFloat = 0.1
+    accel_bias_sigma_mps2: PositiveFloat = 1e-8
+    outlier_sigma: Annotated[float, Field(gt=0)] | None = None
+    huber_sigma: Annotated[float, Field(gt=0)] | None = None
+    print_level: Annotated[int, Field(ge=0, le=12)] = 0
+
+
+class CkfSettings(_Frozen):
+    extended: bool = False
+    edit_sigma: Annotated[float, Field(gt=0)] | None = None
+
+
+class Run(_Frozen):
+    problem: str = Field(description="problem file, relative to the run file")
+    estimator: Literal["batch", "ckf", "ckf+smoother"] = "batch"
+    seed: Annotated[int, Field(ge=0)] = 1
+    dsn: Literal["full", "reduced"] = "full"
+    measurements: tuple[Measurement, ...] = ("range", "doppler", "accelerometer")
+    accelerometer_sigma_mps2: Annotated[float, Field(gt=0)] | None = Field(
+        1e-9, description="per-shot 1-sigma over one sample (ASD = sigma*sqrt(sample_s)); null = no accelerometer"
+    )
+    process_noise_sigma_mps2: PositiveFloat = Field(1e-8, description="white stochastic acceleration per interval")
+    weights: Weights = Weights()
+    arc_duration_h: Annotated[float, Field(gt=0)] | None = Field(None, description="truncate the arc (tests, quick looks)")
+    batch: BatchSettings = BatchSettings()
+    ckf: CkfSettings = CkfSettings()
+    source_dir: str = ""
+
+    def problem_path(self) -> Path:
+        p = Path(self.problem).expanduser()
+        return p if p.is_absolute() else Path(self.source_dir) / p
+
+
+# ---------------------------------------------------------------- loading --
+def check_utc(text: str):
+    """The datetime of an ISO UTC string, or None if it is not one."""
+    try:
+        return datetime.fromisoformat(text.rstrip("Z"))
+    except (TypeError, ValueError):
+        return None
+
+
+def _fields_at(model: type[BaseModel], loc: tuple) -> list[str]:
+    """Field names of the (nested) model that owns the last key of loc."""
+    import typing
+
+    for key in loc[:-1]:
+        if isinstance(key, int):
+            continue
+        info = model.model_fields.get(key)
+        if info is None:
+            return []
+        candidates = [info.annotation, *typing.get_args(info.annotation)]
+        for ann in list(candidates):
+            candidates += typing.get_args(ann)
+        nxt = [c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)]
+        if not nxt:
+            return []
+        model = nxt[0]
+    return [f for f in model.model_fields if f != "source_dir"]
+
+
+def _format(path: Path, model: type[BaseModel], err: ValidationError) -> str:
+    first = err.errors()[0]
+    loc = tuple(first["loc"])
+    where = ".".join(str(x) for x in loc) or "(top level)"
+    more = f" (+{err.error_count() - 1} more)" if err.error_count() > 1 else ""
+    if first["type"] == "missing":
+        return f"{path}: {where}: missing required key{more}"
+    if first["type"] == "extra_forbidden":
+        allowed = _fields_at(model, loc)
+        close = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else f"; allowed keys: {', '.join(allowed)}"
+        return f"{path}: {where}: unknown key{hint}{more}"
+    got = first.get("input")
+    shown = repr(got) if not isinstance(got, (dict, list)) else type(got).__name__
+    return f"{path}: {where}: {first['msg']}; got {shown}{more}"
+
+
+def _read_yaml(path: Path) -> dict:
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read: {exc}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        where = getattr(exc, "problem_mark", None)
+        line = f" line {where.line + 1}" if where is not None else ""
+        raise ConfigError(f"{path}:{line}: not valid YAML") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: (top level): expected a mapping of keys, got {type(data).__name__}")
+    return data
+
+
+def _validate(model: type[BaseModel], data: dict, path: Path):
+    if "source_dir" in data:
+        raise ConfigError(f"{path}: source_dir: set by the loader, not allowed in files")
+    data = {**data, "source_dir": str(path.parent.resolve())}
+    try:
+        encoded = json.dumps(data, default=str, allow_nan=True)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{path}: values must be plain numbers, strings, lists and mappings ({exc})") from None
+    try:
+        return model.model_validate_json(encoded)
+    except ValidationError as err:
+        raise ConfigError(_format(path, model, err)) from None
+
+
+def load_problem(path: str | Path) -> Problem:
+    """Read and validate a problem file; raises ConfigError with a one-line message."""
+    path = Path(path)
+    problem = _validate(Problem, _read_yaml(path), path)
+    for key, value in (("arc.start_utc", problem.arc.start_utc), ("arc.end_utc", problem.arc.end_utc)):
+        if not check_utc(value):
+            raise ConfigError(f"{path}: {key}: expected an ISO UTC time like 2019-02-08T00:00:00; got {value!r}")
+    if check_utc(problem.arc.end_utc) <= check_utc(problem.arc.start_utc):
+        raise ConfigError(f"{path}: arc.end_utc: must be after arc.start_utc")
+    if not problem.resolve(problem.bennu.gravity_file).is_file():
+        raise ConfigError(f"{path}: bennu.gravity_file: file not found: {problem.resolve(problem.bennu.gravity_file)}")
+    for i, k in enumerate(problem.kernels):
+        if not problem.resolve(k).is_file():
+            raise ConfigError(f"{path}: kernels.{i}: file not found: {problem.resolve(k)}")
+    return problem
+
+
+def load_run(path: str | Path) -> tuple[Run, Problem]:
+    """Read a run file and the problem it names."""
+    path = Path(path)
+    run = _validate(Run, _read_yaml(path), path)
+    if "accelerometer" in run.measurements and run.accelerometer_sigma_mps2 is None:
+        run = run.model_copy(update={"measurements": tuple(m for m in run.measurements if m != "accelerometer")})
+    return run, load_problem(run.problem_path())

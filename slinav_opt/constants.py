@@ -1,0 +1,21 @@
+"""Physical constants in SI units; every name carries its unit."""
+
+SPEED_OF_LIGHT_MPS = 299_792_458.0
+AU_M = 149_597_870_700.0  # IAU 2012 Resolution B2
+SECONDS_PER_DAY = 86_400.0
+SOLAR_FLUX_1AU_WPM2 = 1361.0  # total solar irradiance, Kopp & Lean 2011
+STEFAN_BOLTZMANN_WPM2K4 = 5.670374419e-8
+GM_SUN_M3PS2 = 1.327124400419e20  # DE440 value, as used for FACTS.md elements
+
+# NAIF integer ids
+NAIF_SUN = 10
+NAIF_EARTH = 399
+NAIF_BENNU = 2101955
+NAIF_SSB = 0
+
+# Earth reference ellipsoid for station geodetic coordinates (ITRF93 / WGS-84 shape)
+EARTH_EQUATORIAL_RADIUS_M = 6_378_137.0
+EARTH_FLATTENING = 1.0 / 298.257223563
+
+# X-band two-way turnaround ratio (DSN 810-005 module 201)
+XBAND_TURNAROUND = 880.0 / 749.0

@@ -1,0 +1,94 @@
+"""The only module that writes result files and figures.
+
+Every file is written atomically (temporary file in the same folder, then
+rename), so an interrupted run never leaves a half-written result.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+
+def _atomic_write(path: Path, write) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _plain(obj):
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _plain(obj.tolist())
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return obj.item()
+    return obj
+
+
+def write_json(path, obj) -> Path:
+    text = json.dumps(_plain(obj), indent=2, allow_nan=False) + "\n"
+    return _atomic_write(path, lambda fh: fh.write(text.encode()))
+
+
+def write_text(path, text: str) -> Path:
+    return _atomic_write(path, lambda fh: fh.write(text.encode()))
+
+
+def write_bytes(path, data: bytes) -> Path:
+    return _atomic_write(path, lambda fh: fh.write(data))
+
+
+def write_npz(path, **arrays) -> Path:
+    return _atomic_write(path, lambda fh: np.savez_compressed(fh, **arrays))
+
+
+def save_figure(fig, path) -> Path:
+    import matplotlib.pyplot as plt
+
+    def write(fh):
+        fig.savefig(fh, format="png", dpi=110, bbox_inches="tight")
+
+    out = _atomic_write(path, write)
+    plt.close(fig)
+    return out
+
+
+def figure(nrows=1, ncols=1, **kw):
+    """A matplotlib figure on the non-interactive backend."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(nrows, ncols, **kw)
+
+
+def format_env_table(summary: dict) -> str:
+    lines = [
+        f"{summary['problem']}: {summary['start_utc']} .. {summary['end_utc']}",
+        f"  Sun-Bennu distance    {summary['sun_bennu_distance_au'][0]:.4f} .. {summary['sun_bennu_distance_au'][1]:.4f} AU",
+        f"  Earth-Bennu distance  {summary['earth_bennu_distance_au'][0]:.4f} .. {summary['earth_bennu_distance_au'][1]:.4f} AU",
+        f"  Sun-Earth-probe angle {summary['sun_earth_probe_deg'][0]:.2f} .. {summary['sun_earth_probe_deg'][1]:.2f} deg",
+        f"  one-way light time    {summary['one_way_light_time_s'][0]:.1f} .. {summary['one_way_light_time_s'][1]:.1f} s",
+        f"  stations above {summary['elevation_mask_deg']:.0f} deg:",
+    ]
+    for name, hours in summary["station_visibility_h"].items():
+        first = summary["station_windows_utc"][name][:1]
+        when = f"first {first[0][0]} .. {first[0][1]}" if first else "never"
+        lines.append(f"    {name:7s} {hours:6.1f} h   {when}")
+    return "\n".join(lines)

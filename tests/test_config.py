@@ -1,0 +1,122 @@
+"""The config loader: valid files load, every kind of bad input gives one clean line and exit 2."""
+
+import copy
+import math
+
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from slinav_opt import cli
+from slinav_opt.config import ConfigError, Problem, load_problem, load_run
+from conftest import PROBLEM_A, PROBLEM_B, ROOT
+
+BASE = yaml.safe_load(PROBLEM_A.read_text())
+
+
+def _write(tmp_path, data, name="p.yaml"):
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data))
+    (tmp_path / "data").mkdir(exist_ok=True)
+    src = ROOT / "problems" / "data" / "bennu_gravity_particles_deg10.csv"
+    (tmp_path / "data" / src.name).write_bytes(src.read_bytes())
+    return path
+
+
+def test_shipped_problems_and_runs_load():
+    for p in (PROBLEM_A, PROBLEM_B):
+        prob = load_problem(p)
+        assert isinstance(prob, Problem) and prob.tracking.range_sigma_m == 3.0
+    runs = sorted((ROOT / "configs").glob("*.yaml"))
+    assert runs, "configs/ ships run configurations"
+    for r in runs:
+        run, prob = load_run(r)
+        assert prob.name.startswith("orex_orbit_")
+
+
+def _run_env(path, capsys):
+    code = cli.main(["env", str(path), "--out", str(path.parent / "out")])
+    err = capsys.readouterr().err.strip()
+    return code, err
+
+
+@pytest.mark.parametrize(
+    "mutate, key_path",
+    [
+        (lambda d: d["tracking"].update(rang_sigma_m=d["tracking"].pop("range_sigma_m")), "tracking.rang_sigma_m"),
+        (lambda d: d["spacecraft"].update(mass_kg="heavy"), "spacecraft.mass_kg"),
+        (lambda d: d["tracking"].update(range_sigma_m=-3.0), "tracking.range_sigma_m"),
+        (lambda d: d["initial_errors"].update(position_sigma_m=0.0), "initial_errors.position_sigma_m"),
+        (lambda d: d["stations"][0].update(itrf93_m=[1.0, 2.0]), "stations.0.itrf93_m"),
+        (lambda d: d["arc"].update(start_utc="yesterday"), "arc.start_utc"),
+        (lambda d: d["spacecraft"]["plates"][0].update(specular=0.8, diffuse=0.5), "spacecraft.plates.0"),
+        (lambda d: d.pop("orbit"), "orbit"),
+    ],
+)
+def test_bad_problem_exits_2_with_key_path(tmp_path, capsys, mutate, key_path):
+    data = copy.deepcopy(BASE)
+    mutate(data)
+    code, err = _run_env(_write(tmp_path, data), capsys)
+    assert code == 2
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert key_path in err and "p.yaml" in err
+
+
+def test_missing_file_exits_2(tmp_path, capsys):
+    code, err = _run_env(tmp_path / "nope.yaml", capsys)
+    assert code == 2 and "file not found" in err and len(err.splitlines()) == 1
+
+
+def test_misspelled_key_suggests_the_right_one(tmp_path):
+    data = copy.deepcopy(BASE)
+    data["attitude"]["pass_duraton_h"] = data["attitude"].pop("pass_duration_h")
+    with pytest.raises(ConfigError, match="did you mean 'pass_duration_h'"):
+        load_problem(_write(tmp_path, data))
+
+
+def _paths(d, prefix=()):
+    if isinstance(d, dict):
+        for k, v in d.items():
+            yield prefix + (k,)
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(d, list):
+        for i, v in enumerate(d):
+            yield prefix + (i,)
+            yield from _paths(v, prefix + (i,))
+
+
+ALL_PATHS = list(_paths(BASE))
+JUNK = st.one_of(
+    st.none(), st.booleans(), st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=8), st.lists(st.integers(), max_size=4), st.dictionaries(st.text(max_size=4), st.integers(), max_size=2),
+)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.lists(st.tuples(st.sampled_from(ALL_PATHS), st.sampled_from(["replace", "delete", "rename"]), JUNK), min_size=1, max_size=3))
+def test_random_mutations_give_clean_error_or_valid_config(tmp_path, mutations):
+    data = copy.deepcopy(BASE)
+    for path, op, junk in mutations:
+        parent = data
+        try:
+            for key in path[:-1]:
+                parent = parent[key]
+            leaf = path[-1]
+            if op == "replace":
+                parent[leaf] = junk
+            elif op == "delete" and isinstance(parent, dict):
+                del parent[leaf]
+            elif op == "rename" and isinstance(parent, dict):
+                parent[str(leaf) + "x"] = parent.pop(leaf)
+        except (KeyError, IndexError, TypeError):
+            continue
+    path = _write(tmp_path, data)
+    try:
+        prob = load_problem(path)
+    except ConfigError as exc:
+        msg = str(exc)
+        assert "\n" not in msg and msg.startswith(str(path))
+    else:
+        assert isinstance(prob, Problem)
+        assert all(math.isfinite(x) for x in (prob.tracking.range_sigma_m, prob.spacecraft.mass_kg))

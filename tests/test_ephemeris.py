@@ -1,0 +1,75 @@
+"""Validation of the arc ephemerides against SPICE and the real Bennu kernel."""
+
+import numpy as np
+import pytest
+import spiceypy as sp
+
+from slinav_opt import ephemeris
+from conftest import shared_kernel
+
+
+@pytest.mark.parametrize("which", ["a", "b"])
+def test_builtin_bennu_within_10_km_of_refdrmc_spk(which, request):
+    eph = request.getfixturevalue(f"eph_{which}")
+    ephemeris.load_kernels([shared_kernel("bennu_refdrmc_v1.bsp")])
+    et = np.linspace(eph.et_start_s, eph.et_end_s, 400)
+    ref = np.array([sp.spkgps(2101955, t, "J2000", 0)[0] for t in et]) * 1e3
+    diff_m = np.linalg.norm(eph.bennu.pos(et) - ref, axis=1)
+    print(f"orbit {which}: max |builtin - refdrmc| = {diff_m.max():.0f} m")
+    assert diff_m.max() < 10e3
+    # the error is that of the elements' printed precision (1e-6 deg in M is ~3 km), not of the dynamics:
+    # it must stay nearly constant in time rather than grow quadratically
+    assert diff_m.max() - diff_m.min() < 0.5 * diff_m.max() + 100.0
+
+
+def test_spk_source_reproduces_kernel(problem_a):
+    path = shared_kernel("bennu_refdrmc_v1.bsp")
+    eph_cfg = problem_a.bennu.ephemeris.model_copy(update={"source": "spk", "spk_path": str(path)})
+    prob = problem_a.model_copy(update={"bennu": problem_a.bennu.model_copy(update={"ephemeris": eph_cfg})})
+    et0 = ephemeris.et_from_utc(prob.arc.start_utc)
+    eph = ephemeris.build_arc_ephemeris(prob, et0, et0 + 86400.0)
+    t = et0 + 1234.5  # between grid points: interpolation error included
+    ref = np.array(sp.spkgps(2101955, t, "J2000", 0)[0]) * 1e3
+    assert np.linalg.norm(eph.bennu.pos(t) - ref) < 1e-3
+
+
+def test_stations_match_spice_itrf93_to_j2000_below_1_cm(eph_a, problem_a):
+    rng = np.random.default_rng(3)
+    et = rng.uniform(eph_a.et_start_s, eph_a.et_end_s, 50)  # off-grid epochs
+    worst = 0.0
+    for st in problem_a.stations:
+        got = eph_a.stations[st.name].state.pos(et)
+        ref = np.array([sp.pxform("ITRF93", "J2000", t) @ np.array(st.itrf93_m) for t in et])
+        worst = max(worst, np.linalg.norm(got - ref, axis=1).max())
+        vref = np.array([(sp.sxform("ITRF93", "J2000", t) @ np.r_[st.itrf93_m, 0, 0, 0])[3:] for t in et])
+        assert np.linalg.norm(eph_a.stations[st.name].state.vel(et) - vref, axis=1).max() < 1e-6
+    print(f"worst station position difference {worst * 1e3:.4f} mm")
+    assert worst < 0.01
+
+
+def test_sun_earth_against_spice(eph_b):
+    t = eph_b.et_start_s + 7777.7
+    ref_earth = np.array(sp.spkgps(399, t, "J2000", 0)[0]) * 1e3
+    assert np.linalg.norm(eph_b.earth.pos(t) - ref_earth) < 1e-3
+    ref_sun = np.array(sp.spkgps(10, t, "J2000", 0)[0]) * 1e3
+    assert np.linalg.norm(eph_b.sun.pos(t) - ref_sun) < 1e-3
+
+
+def test_geometry_summary_is_physical(problem_a, eph_a, problem_b, eph_b):
+    a = ephemeris.geometry_summary(problem_a, eph_a)
+    b = ephemeris.geometry_summary(problem_b, eph_b)
+    # Feb 2019 Bennu is near 0.93 AU from the Sun, Jul 2019 near 1.34 AU (FACTS.md SRP figures)
+    assert 0.90 < a["sun_bennu_distance_au"][0] < a["sun_bennu_distance_au"][1] < 0.95
+    assert 1.30 < b["sun_bennu_distance_au"][0] < b["sun_bennu_distance_au"][1] < 1.37
+    for s in (a, b):
+        total = sum(s["station_visibility_h"].values())
+        assert set(s["station_visibility_h"]) >= {"DSS-14", "DSS-43", "DSS-63"}
+        # every complex sees Bennu several hours a day; the three together cover more than the 96 h arc
+        assert total > 96.0
+        for h in s["station_visibility_h"].values():
+            assert 0.0 < h < 96.0
+
+
+def test_sampled_outside_span_raises(eph_a):
+    with pytest.raises(ephemeris.EphemerisError):
+        eph_a.sun.pos(eph_a.et_end_s + 10 * 86400.0)
