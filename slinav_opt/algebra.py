@@ -57,14 +57,18 @@ def mat(rows):
     return np.array(rows, dtype=float)
 
 
+def _ca(x):
+    return ca.DM(x) if isinstance(x, np.ndarray) else x
+
+
 def dot(a, b):
     if is_symbolic(a, b):
-        return ca.dot(a, b)
+        return ca.dot(_ca(a), _ca(b))
     return float(np.dot(a, b)) if np.ndim(a) == 1 else np.sum(a * b, axis=-1)
 
 
 def cross(a, b):
-    return ca.cross(a, b) if is_symbolic(a, b) else np.cross(a, b)
+    return ca.cross(_ca(a), _ca(b)) if is_symbolic(a, b) else np.cross(a, b)
 
 
 def norm(a):
@@ -76,7 +80,7 @@ def unit(a):
 
 
 def mtimes(m, x):
-    return ca.mtimes(m, x) if is_symbolic(m, x) else m @ x
+    return ca.mtimes(_ca(m), _ca(x)) if is_symbolic(m, x) else m @ x
 
 
 def transpose(m):
@@ -88,5 +92,21 @@ def row(m, i):
     return m[i, :].T if is_symbolic(m) else m[i, :]
 
 
-def component(v, i):
-    return v[i]
+def last_index(v, i):
+    """v[..., i] for numpy batches, v[i] for a CasADi vector."""
+    return v[i] if is_symbolic(v) else np.asarray(v)[..., i]
+
+
+def scale(c, v):
+    """c * v for a scalar (or, in numpy, a batch of scalars shaped (...,)) and vectors (..., 3)."""
+    if is_symbolic(c, v):
+        return c * _ca(v)
+    c = np.asarray(c)
+    return c[..., None] * v if c.ndim else c * v
+
+
+def clip01(x):
+    """x limited to [0, 1]."""
+    if is_symbolic(x):
+        return ca.fmin(ca.fmax(x, 0), 1)
+    return np.clip(x, 0.0, 1.0)

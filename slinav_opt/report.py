@@ -92,3 +92,57 @@ def format_env_table(summary: dict) -> str:
         when = f"first {first[0][0]} .. {first[0][1]}" if first else "never"
         lines.append(f"    {name:7s} {hours:6.1f} h   {when}")
     return "\n".join(lines)
+
+
+def _hours(truth):
+    return (truth.et_s - truth.et_s[0]) / 3600.0
+
+
+def _shade_windows(ax, truth):
+    if truth.schedule is None:
+        return
+    t0 = truth.et_s[0]
+    for i, w in enumerate(truth.schedule.earth_windows):
+        ax.axvspan((w.start_s - t0) / 3600, (w.end_s - t0) / 3600, color="tab:green", alpha=0.12, lw=0,
+                   label="HGA Earth pointing" if i == 0 else None)
+    for i, w in enumerate(truth.schedule.imaging_windows):
+        ax.axvspan((w.start_s - t0) / 3600, (w.end_s - t0) / 3600, color="tab:purple", alpha=0.10, lw=0,
+                   label="imaging sweep" if i == 0 else None)
+
+
+def plot_accelerations(path, table, truth):
+    fig, ax = figure(figsize=(9, 5))
+    h = _hours(truth)
+    for key in ("total", "gm", "sh", "srp", "albedo", "thermal", "third_body"):
+        ax.semilogy(h, np.linalg.norm(table["components"][key], axis=1), label=key)
+    _shade_windows(ax, truth)
+    ax.set_xlabel("hours from arc start")
+    ax.set_ylabel("acceleration magnitude [m/s$^2$]")
+    ax.set_title(f"{table['summary']['problem']}: accelerations along the truth")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(ncol=3, fontsize=8)
+    return save_figure(fig, path)
+
+
+def plot_ng_mismodel(path, table, truth):
+    fig, axes = figure(3, 1, figsize=(9, 7), sharex=True)
+    h = _hours(truth)
+    mis = table["mismodel_sc"]
+    for i, ax in enumerate(axes):
+        ax.plot(h, mis[:, i] * 1e9, lw=0.8)
+        _shade_windows(ax, truth)
+        ax.set_ylabel(f"{'XYZ'[i]}$_{{sc}}$ [nm/s$^2$]")
+        ax.grid(True, alpha=0.3)
+    axes[0].set_title(f"{table['summary']['problem']}: true minus filter non-gravitational acceleration (spacecraft frame)")
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[-1].set_xlabel("hours from arc start")
+    return save_figure(fig, path)
+
+
+def format_acceleration_table(summary: dict) -> str:
+    lines = [f"{summary['problem']} ({summary['hours']:.1f} h)", f"  {'component':12s} {'rms [m/s^2]':>12s} {'max [m/s^2]':>12s}"]
+    for k in ("total", "gm", "sh", "srp", "albedo", "thermal", "third_body"):
+        lines.append(f"  {k:12s} {summary[k]['rms_mps2']:12.3e} {summary[k]['max_mps2']:12.3e}")
+    m = summary["ng_mismodel_rms_mps2"]
+    lines.append(f"  NG mismodelling rms (sc X, Y, Z): {m[0]:.2e} {m[1]:.2e} {m[2]:.2e} m/s^2")
+    return "\n".join(lines)

@@ -1,0 +1,138 @@
+"""Attitude profiles: science pointing, daily HGA Earth-pointing, imaging sweeps.
+
+Spacecraft frame (study Sec. 2): +X through the HGA, +Z along the low-gain
+antenna face (nadir in science attitude), +Y completes. Science: +Z nadir,
++X as close to the Sun as nadir allows. Earth pointing: +X at Earth, +Z as
+close to nadir as that allows. Slews rotate along the shortest arc with a
+smooth (cosine) profile; Orbit A's imaging sweeps rock +Z across Bennu about
++X. The same Earth-pointing windows set the DSN passes (tracking.py).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+SCIENCE, SLEW, EARTH, IMAGING = 0, 1, 2, 3
+
+
+@dataclass(frozen=True)
+class Window:
+    start_s: float
+    end_s: float
+
+
+def _unit(v):
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _dcm_from_primary_secondary(primary_x, secondary_z):
+    """dcm_sc_from_eme with +X along primary and +Z as close to secondary as possible (rows = axes)."""
+    x = _unit(primary_x)
+    z = _unit(secondary_z - np.sum(secondary_z * x, axis=-1, keepdims=True) * x)
+    y = np.cross(z, x)
+    return np.stack([x, y, z], axis=-2)
+
+
+def science_dcm(r_eme_m, sun_eme_m):
+    """+Z nadir, +X toward the Sun (rows = spacecraft axes in EME2000)."""
+    z = _unit(-r_eme_m)
+    x = _unit(sun_eme_m - np.sum(sun_eme_m * z, axis=-1, keepdims=True) * z)
+    return np.stack([x, np.cross(z, x), z], axis=-2)
+
+
+def earth_dcm(r_eme_m, earth_eme_m):
+    """+X (HGA) at Earth, +Z as close to nadir as that allows."""
+    return _dcm_from_primary_secondary(earth_eme_m - r_eme_m, -r_eme_m)
+
+
+def earth_windows(et_start_s: float, et_end_s: float, att_cfg) -> list[Window]:
+    """Daily HGA Earth-pointing windows (slews outside them) wholly inside the arc."""
+    out = []
+    day = 0
+    while True:
+        start = et_start_s + day * 86400.0 + att_cfg.daily_pass_start_h * 3600.0
+        end = start + att_cfg.pass_duration_h * 3600.0
+        if start - att_cfg.slew_duration_s > et_end_s:
+            return out
+        if start - att_cfg.slew_duration_s >= et_start_s and end + att_cfg.slew_duration_s <= et_end_s:
+            out.append(Window(start, end))
+        day += 1
+
+
+def imaging_windows(et_start_s: float, et_end_s: float, att_cfg, earth: list[Window]) -> list[Window]:
+    """Imaging sweeps spaced evenly in the science time between Earth-pointing windows."""
+    n = att_cfg.imaging_sweeps_per_day
+    if n == 0:
+        return []
+    out = []
+    bounds = [et_start_s] + [x for w in earth for x in (w.start_s - att_cfg.slew_duration_s, w.end_s + att_cfg.slew_duration_s)] + [et_end_s]
+    for a, b in zip(bounds[0::2], bounds[1::2]):
+        count = int(round(n * (b - a) / 86400.0))
+        for k in range(count):
+            centre = a + (k + 0.5) * (b - a) / count
+            half = att_cfg.imaging_sweep_duration_s / 2.0
+            if centre - half > a and centre + half < b:
+                out.append(Window(centre - half, centre + half))
+    return out
+
+
+@dataclass(frozen=True)
+class AttitudeSchedule:
+    """When the spacecraft is in which attitude; the DCM follows from geometry at each time."""
+
+    earth_windows: list[Window]
+    imaging_windows: list[Window]
+    slew_duration_s: float
+    sweep_amplitude_rad: float
+
+    @classmethod
+    def from_config(cls, att_cfg, et_start_s: float, et_end_s: float) -> "AttitudeSchedule":
+        wins = earth_windows(et_start_s, et_end_s, att_cfg)
+        return cls(wins, imaging_windows(et_start_s, et_end_s, att_cfg, wins), att_cfg.slew_duration_s,
+                   math.radians(att_cfg.imaging_sweep_amplitude_deg))
+
+    def dcm_sc_from_eme(self, et_s, r_eme_m, sun_eme_m, earth_eme_m):
+        """Attitude (N, 3, 3) at et_s (N,) for spacecraft, Sun and Earth positions about Bennu (N, 3)."""
+        return self.evaluate(et_s, r_eme_m, sun_eme_m, earth_eme_m)[0]
+
+    def evaluate(self, et_s, r_eme_m, sun_eme_m, earth_eme_m):
+        et_s = np.atleast_1d(np.asarray(et_s, dtype=float))
+        r_eme_m, sun_eme_m, earth_eme_m = (np.atleast_2d(x) for x in (r_eme_m, sun_eme_m, earth_eme_m))
+        dcm = science_dcm(r_eme_m, sun_eme_m)
+        mode = np.full(len(et_s), SCIENCE, dtype=np.int8)
+        slew = self.slew_duration_s
+        for w in self.earth_windows:
+            sel = (et_s >= w.start_s - slew) & (et_s <= w.end_s + slew)
+            if not sel.any():
+                continue
+            t = et_s[sel]
+            frac = np.ones_like(t)
+            if slew > 0:
+                up, down = t < w.start_s, t > w.end_s
+                frac[up] = 0.5 * (1 - np.cos(math.pi * (t[up] - (w.start_s - slew)) / slew))
+                frac[down] = 0.5 * (1 + np.cos(math.pi * (t[down] - w.end_s) / slew))
+            e = earth_dcm(r_eme_m[sel], earth_eme_m[sel])
+            blend = frac < 1.0
+            out = e.copy()
+            if blend.any():
+                r_sci = Rotation.from_matrix(np.transpose(dcm[sel][blend], (0, 2, 1)))
+                r_e = Rotation.from_matrix(np.transpose(e[blend], (0, 2, 1)))
+                rel = (r_sci.inv() * r_e).as_rotvec()
+                mixed = r_sci * Rotation.from_rotvec(rel * frac[blend, None])
+                out[blend] = np.transpose(mixed.as_matrix(), (0, 2, 1))
+            dcm[sel] = out
+            mode[sel] = np.where(blend, SLEW, EARTH)
+        for w in self.imaging_windows:
+            sel = (et_s >= w.start_s) & (et_s <= w.end_s)
+            if not sel.any():
+                continue
+            tau = (et_s[sel] - w.start_s) / (w.end_s - w.start_s)
+            angle = self.sweep_amplitude_rad * np.sin(2 * math.pi * tau) * np.sin(math.pi * tau)
+            rock = Rotation.from_rotvec(np.outer(angle, [1.0, 0.0, 0.0])).as_matrix()  # about spacecraft +X
+            dcm[sel] = np.einsum("nji,njk->nik", rock, dcm[sel])
+            mode[sel] = IMAGING
+        return dcm, mode

@@ -1,0 +1,59 @@
+"""Scores: accelerations along the truth, estimation errors in RTN, RMS windows, NEES/NIS."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import frames, models
+
+ACCEL_KEYS = ("gm", "sh", "srp", "albedo", "thermal", "third_body", "total")
+
+
+def _rms(x):
+    return float(np.sqrt(np.mean(np.sum(np.asarray(x) ** 2, axis=-1))))
+
+
+def acceleration_table(problem, truth) -> dict:
+    """Magnitudes of every truth acceleration and the filter's non-gravitational mismodelling.
+
+    'albedo' in the summary is Bennu's reflected plus emitted (infrared) light;
+    mismodelling = true minus filter non-gravitational acceleration, spacecraft frame.
+    """
+    acc = truth.acc_eme_mps2
+    comp = {
+        "gm": acc["gm"], "sh": acc["sh"], "srp": acc["srp"], "albedo": acc["albedo"] + acc["infrared"],
+        "thermal": acc["thermal"], "third_body": acc["third_body"],
+    }
+    comp["total"] = sum(acc.values())
+    filt = models.filter_models(problem)
+    ng_f = models.ng_accelerations_sc(filt, truth.r_eme_m, truth.eph.sun_from_bennu(truth.et_s), truth.dcm_sc_from_eme)
+    ng_true_sc = np.einsum("nij,nj->ni", truth.dcm_sc_from_eme, sum(acc[k] for k in ("srp", "albedo", "infrared", "thermal")))
+    mis = ng_true_sc - sum(ng_f.values())
+    summary = {k: {"rms_mps2": _rms(v), "max_mps2": float(np.max(np.linalg.norm(v, axis=1)))} for k, v in comp.items()}
+    summary["ng_mismodel_rms_mps2"] = [float(x) for x in np.sqrt(np.mean(mis**2, axis=0))]
+    summary["ng_mismodel_mean_mps2"] = [float(x) for x in np.mean(mis, axis=0)]
+    summary["problem"] = problem.name
+    summary["hours"] = float((truth.et_s[-1] - truth.et_s[0]) / 3600.0)
+    return {"summary": summary, "components": comp, "mismodel_sc": mis, "filter_ng_sc": ng_f}
+
+
+def rtn_errors(r_est_m, r_true_m, v_true_mps) -> np.ndarray:
+    """Position error (estimate - truth) in the truth's RTN frame, (N, 3)."""
+    out = np.empty_like(r_est_m)
+    for i in range(len(r_est_m)):
+        out[i] = frames.dcm_rtn_from_eme(r_true_m[i], v_true_mps[i]) @ (r_est_m[i] - r_true_m[i])
+    return out
+
+
+def rtn_sigmas(cov_pos_eme, r_true_m, v_true_mps) -> np.ndarray:
+    """1-sigma position uncertainty along R, T, N from EME covariances (N, 3, 3)."""
+    out = np.empty((len(cov_pos_eme), 3))
+    for i, c in enumerate(cov_pos_eme):
+        m = frames.dcm_rtn_from_eme(r_true_m[i], v_true_mps[i])
+        out[i] = np.sqrt(np.clip(np.diag(m @ c @ m.T), 0, None))
+    return out
+
+
+def nees(err_eme, cov_eme) -> np.ndarray:
+    """Normalized estimation error squared e^T P^-1 e per epoch."""
+    return np.array([e @ np.linalg.solve(c, e) for e, c in zip(err_eme, cov_eme)])

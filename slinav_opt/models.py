@@ -1,0 +1,199 @@
+"""Model sets at two fidelities, assembled from a problem: truth and filter.
+
+The physics is in forces.py; this module decides which pieces and which
+parameter values make the truth world and which the estimators' nominal
+models (the study's "truth vs filter" table in FACTS.md), and reads the
+gravity-field file named in the problem.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from . import forces
+from .constants import SOLAR_FLUX_1AU_WPM2, SPEED_OF_LIGHT_MPS, AU_M
+
+
+@lru_cache(maxsize=8)
+def read_gravity_csv(path: str, gm_m3ps2: float, radius_m: float) -> forces.GravityField:
+    """Normalized C, S from a CSV with columns n,m,C,S ('#' comments)."""
+    with open(path) as fh:
+        lines = [ln.split(",") for ln in fh if ln.strip() and not ln.startswith("#")]
+    data = np.array([[float(x) for x in ln] for ln in lines if ln[0].strip() != "n"])
+    deg = int(data[:, 0].max())
+    c = np.zeros((deg + 1, deg + 1))
+    s = np.zeros((deg + 1, deg + 1))
+    for n, m, cv, sv in data:
+        c[int(n), int(m)], s[int(n), int(m)] = cv, sv
+    c[0, 0] = 1.0
+    return forces.GravityField(gm_m3ps2, radius_m, c, s)
+
+
+def kaula_extension(field: forces.GravityField, degree: int, seed: int, fit_degrees=(5, 10)) -> forces.GravityField:
+    """Extend a field to `degree` with random coefficients following a power law fitted to fit_degrees.
+
+    RMS per degree sigma_n = sqrt(sum_m (C^2 + S^2) / (2n + 1)) = K n^-alpha; the
+    new coefficients are N(0, sigma_n) from a seeded generator and the field is
+    labelled synthetic from the first new degree.
+    """
+    if degree <= field.degree:
+        return field.truncated(degree)
+    ns = np.arange(fit_degrees[0], min(fit_degrees[1], field.degree) + 1)
+    rms = [math.sqrt((np.sum(field.c[n, : n + 1] ** 2) + np.sum(field.s[n, : n + 1] ** 2)) / (2 * n + 1)) for n in ns]
+    slope, intercept = np.polyfit(np.log(ns), np.log(rms), 1)
+    rng = np.random.default_rng(seed)
+    c = np.zeros((degree + 1, degree + 1))
+    s = np.zeros((degree + 1, degree + 1))
+    k = field.degree + 1
+    c[:k, :k], s[:k, :k] = field.c, field.s
+    for n in range(k, degree + 1):
+        sigma = math.exp(intercept) * n**slope
+        c[n, : n + 1] = rng.normal(0.0, sigma, n + 1)
+        s[n, 1 : n + 1] = rng.normal(0.0, sigma, n)
+    return forces.GravityField(field.gm_m3ps2, field.radius_m, c, s, synthetic_from_degree=k)
+
+
+def plate_model(problem, rings: int, sectors: int, perturb_rel: float = 0.0, seed: int = 0) -> tuple[forces.PlateModel, dict]:
+    """Bus plates + faceted HGA dish + arrays; optionally with perturbed optical coefficients."""
+    sc = problem.spacecraft
+    centres, normals, areas = forces.paraboloid_dish(sc.dish.diameter_m, sc.dish.depth_m, rings, sectors)
+    plates = sc.plates
+    n_bus = np.array([np.array(p.normal_sc) / np.linalg.norm(p.normal_sc) for p in plates])
+    spec = np.r_[[p.specular for p in plates], np.full(len(areas), sc.dish.specular)]
+    diff = np.r_[[p.diffuse for p in plates], np.full(len(areas), sc.dish.diffuse)]
+    a = sc.arrays
+    arr = [a.front_specular, a.front_diffuse, a.back_specular, a.back_diffuse]
+    if perturb_rel > 0:
+        rng = np.random.default_rng(seed)
+        spec = spec * (1 + perturb_rel * rng.standard_normal(len(spec)))
+        diff = diff * (1 + perturb_rel * rng.standard_normal(len(diff)))
+        arr = [x * (1 + perturb_rel * rng.standard_normal()) for x in arr]
+        spec, diff = np.clip(spec, 0, 1), np.clip(diff, 0, 1)
+        over = spec + diff > 1
+        spec[over], diff[over] = spec[over] / (spec + diff)[over], diff[over] / (spec + diff)[over]
+        arr = [min(max(x, 0.0), 1.0) for x in arr]
+    model = forces.PlateModel(
+        normals=np.vstack([n_bus, normals]),
+        areas_m2=np.r_[[p.area_m2 for p in plates], areas],
+        specular=spec,
+        diffuse=diff,
+        names=tuple(p.name for p in plates) + tuple(f"dish{i}" for i in range(len(areas))),
+        array_area_m2=a.area_each_m2,
+        array_front_specular=arr[0],
+        array_front_diffuse=arr[1],
+        array_back_specular=arr[2],
+        array_back_diffuse=arr[3],
+        mass_kg=sc.mass_kg,
+    )
+    radius = sc.dish.diameter_m / 2
+    dish = {"first": len(plates), "centres": centres, "normals": normals, "depth_m": sc.dish.depth_m,
+            "focal_m": radius * radius / (4 * sc.dish.depth_m)}
+    return model, dish
+
+
+@dataclass(frozen=True)
+class ModelSet:
+    """Everything one fidelity needs to compute accelerations."""
+
+    name: str
+    gravity: forces.GravityField
+    plates: forces.PlateModel
+    dish: dict
+    self_shadowing: bool
+    thermal_recoil_fraction: float  # 0 = no spacecraft thermal model
+    body_facets: int
+    albedo: float
+    albedo_enabled: bool
+    body_radius_m: float
+
+
+def truth_models(problem) -> ModelSet:
+    b = problem.bennu
+    base = read_gravity_csv(str(problem.resolve(b.gravity_file)), b.gm_m3ps2, b.reference_radius_m)
+    field = kaula_extension(base, problem.truth.gravity_degree, problem.truth.synthetic_seed)
+    t = problem.truth
+    plates, dish = plate_model(problem, t.srp.dish_facets_rings, t.srp.dish_facets_sectors, t.srp.optical_perturbation_rel, t.srp.perturbation_seed)
+    return ModelSet("truth", field, plates, dish, t.srp.self_shadowing, t.thermal.recoil_fraction if t.thermal.enabled else 0.0,
+                    t.body_facets, b.albedo, True, _mean_radius(b))
+
+
+def filter_models(problem) -> ModelSet:
+    b = problem.bennu
+    f = problem.filter
+    base = read_gravity_csv(str(problem.resolve(b.gravity_file)), b.gm_m3ps2, b.reference_radius_m)
+    field = base.truncated(f.gravity_degree).with_gm(b.gm_m3ps2 * (1.0 + f.gm_relative_offset))
+    plates, dish = plate_model(problem, problem.spacecraft.dish.rings, problem.spacecraft.dish.sectors)
+    return ModelSet("filter", field, plates, dish, False, 0.0, f.body_facets, b.albedo, f.albedo, _mean_radius(b))
+
+
+def _mean_radius(bennu) -> float:
+    a, b, c = bennu.radii_m
+    return (a * b * c) ** (1.0 / 3.0)
+
+
+_PLATE_FUNCTIONS: dict[int, tuple] = {}
+
+
+def plate_functions(plates: forces.PlateModel):
+    """Compiled CasADi versions of the plate models (built once per plate model).
+
+    srp(s_sc, p, lit) and thermal(s_sc, p, lit) for the Sun; body(s_sc, p, n_array_sc)
+    for light from Bennu. Evaluating the generic model through CasADi keeps one
+    implementation while running a few hundred plates in microseconds.
+    """
+    key = id(plates)
+    if key not in _PLATE_FUNCTIONS:
+        k = len(plates.areas_m2)
+        s, n_arr = ca.SX.sym("s_sc", 3), ca.SX.sym("n_array_sc", 3)
+        p, lit, frac = ca.SX.sym("p_npm2"), ca.SX.sym("lit", k), ca.SX.sym("recoil_fraction")
+        srp = ca.Function("srp_sc", [s, p, lit], [forces.plate_acceleration_sc(plates, s, p, lit)])
+        thermal = ca.Function("thermal_sc", [s, p, lit, frac], [forces.thermal_recoil_sc(plates, s, p, frac, lit)])
+        body = ca.Function("body_light_sc", [s, p, n_arr], [forces.plate_acceleration_sc(plates, s, p, array_normal_sc=n_arr)])
+        _PLATE_FUNCTIONS[key] = (plates, srp, thermal, body)
+    return _PLATE_FUNCTIONS[key][1:]
+
+
+def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, chunk: int = 20000) -> dict[str, np.ndarray]:
+    """Non-gravitational accelerations in the spacecraft frame, batched over N samples.
+
+    r_eme_m (N, 3) spacecraft about Bennu; sun_eme_m (N, 3) Sun about Bennu;
+    dcm_sc_from_eme (N, 3, 3). Returns srp, albedo, infrared, thermal (N, 3).
+    """
+    r_eme_m = np.atleast_2d(r_eme_m)
+    n = len(r_eme_m)
+    out = {k: np.zeros((n, 3)) for k in ("srp", "albedo", "infrared", "thermal")}
+    facets = forces.sphere_facets(models.body_radius_m, models.body_facets)
+    srp_fn, thermal_fn, body_fn = plate_functions(models.plates)
+    kp = len(models.plates.areas_m2)
+    for lo in range(0, n, chunk):
+        sl = slice(lo, min(n, lo + chunk))
+        r, sun, dcm = r_eme_m[sl], np.atleast_2d(sun_eme_m)[sl], np.reshape(dcm_sc_from_eme, (-1, 3, 3))[sl]
+        m = len(r)
+        d_sun = np.linalg.norm(sun - r, axis=1)
+        s_eme = (sun - r) / d_sun[:, None]
+        s_sc = np.einsum("nij,nj->ni", dcm, s_eme)
+        p = forces.solar_pressure_npm2(d_sun) * forces.cylindrical_shadow(r, s_eme, models.body_radius_m)
+        lit = np.ones((m, kp))
+        if models.self_shadowing:
+            k0, dish = models.dish["first"], models.dish
+            lit[:, k0:] = forces.dish_lit_fraction(dish["centres"], dish["normals"], s_sc, dish["depth_m"], dish["focal_m"])
+        out["srp"][sl] = np.asarray(srp_fn.map(m)(s_sc.T, p[None, :], lit.T)).T
+        if models.thermal_recoil_fraction > 0:
+            out["thermal"][sl] = np.asarray(thermal_fn.map(m)(s_sc.T, p[None, :], lit.T, models.thermal_recoil_fraction)).T
+        if models.albedo_enabled:
+            flux = SOLAR_FLUX_1AU_WPM2 * (AU_M / np.linalg.norm(sun, axis=1)) ** 2
+            u_sun = sun / np.linalg.norm(sun, axis=1, keepdims=True)
+            sources = forces.body_radiation_sources(r, u_sun, *facets, flux, models.albedo)
+            for key, (e, d_eme) in zip(("albedo", "infrared"), sources):
+                d_sc = np.einsum("nij,nj->ni", dcm, d_eme)
+                out[key][sl] = np.asarray(body_fn.map(m)(d_sc.T, (e / SPEED_OF_LIGHT_MPS)[None, :], s_sc.T)).T
+    return out
+
+
+def with_gm(models: ModelSet, gm_m3ps2: float) -> ModelSet:
+    return replace(models, gravity=models.gravity.with_gm(gm_m3ps2))

@@ -1,0 +1,246 @@
+"""The truth world: the spacecraft's trajectory, attitude and true accelerations.
+
+Simulated with the truth model set (16x16 field, detailed SRP with dish
+self-shadowing and perturbed optics, Bennu albedo and infrared, spacecraft
+thermal recoil) by an adaptive DOP853 integrator, or read from SPK + CK
+kernels (the user's real OSIRIS-REx kernels, or ones this module wrote).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import spiceypy as sp
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicHermiteSpline
+from scipy.spatial.transform import Rotation
+
+from . import dynamics, ephemeris, models
+from .attitude import AttitudeSchedule
+from .constants import NAIF_BENNU, NAIF_SUN
+
+ORX_NAIF_ID = -64
+ORX_SPACECRAFT_FRAME_ID = -64000
+
+
+class TruthError(RuntimeError):
+    pass
+
+
+def terminator_orbit_state(radius_m: float, gm_m3ps2: float, sun_eme_m: np.ndarray, arg_lat_rad: float) -> np.ndarray:
+    """Circular orbit whose normal points at the Sun; phase measured from ecliptic north's projection."""
+    s = sun_eme_m / np.linalg.norm(sun_eme_m)
+    ecl_north = np.array([0.0, -0.397776982902, 0.917482062070])  # ECLIPJ2000 +Z in EME2000
+    e1 = ecl_north - np.dot(ecl_north, s) * s
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(s, e1)
+    speed = math.sqrt(gm_m3ps2 / radius_m)
+    r = radius_m * (math.cos(arg_lat_rad) * e1 + math.sin(arg_lat_rad) * e2)
+    v = speed * (-math.sin(arg_lat_rad) * e1 + math.cos(arg_lat_rad) * e2)
+    return np.concatenate([r, v])
+
+
+@dataclass
+class Truth:
+    """A truth trajectory on the record grid, with what is needed to recompute anything along it."""
+
+    et_s: np.ndarray  # record grid (arc_start .. arc_end, grid_step_s)
+    r_eme_m: np.ndarray
+    v_eme_mps: np.ndarray
+    dcm_sc_from_eme: np.ndarray
+    mode: np.ndarray
+    acc_eme_mps2: dict[str, np.ndarray]  # gm, sh, third_body, srp, albedo, infrared, thermal
+    eph: ephemeris.ArcEphemeris
+    models: models.ModelSet
+    schedule: AttitudeSchedule | None
+    stats: dict = field(default_factory=dict)
+    ck_source: tuple | None = None  # (sclk path, ck path) when the attitude comes from a CK
+
+    def _spline(self):
+        if not hasattr(self, "_sp"):
+            self._sp = CubicHermiteSpline(self.et_s, self.r_eme_m, self.v_eme_mps, axis=0)
+        return self._sp
+
+    def position(self, et_s):
+        return self._spline()(et_s)
+
+    def velocity(self, et_s):
+        return self._spline()(et_s, 1)
+
+    def attitude(self, et_s):
+        """dcm_sc_from_eme (N, 3, 3) at any epochs: from the schedule or from the CK."""
+        et_s = np.atleast_1d(et_s)
+        if self.schedule is not None:
+            r = self.position(et_s)
+            return self.schedule.dcm_sc_from_eme(et_s, r, self.eph.sun_from_bennu(et_s), self.eph.earth_from_bennu(et_s))
+        return np.array([_ck_dcm(t) for t in et_s])
+
+    def ng_sc(self, et_s) -> dict[str, np.ndarray]:
+        """True non-gravitational accelerations in the spacecraft frame at any epochs (N, 3) each."""
+        et_s = np.atleast_1d(et_s)
+        return models.ng_accelerations_sc(self.models, self.position(et_s), self.eph.sun_from_bennu(et_s), self.attitude(et_s))
+
+    @property
+    def total_ng_names(self):
+        return ("srp", "albedo", "infrared", "thermal")
+
+
+def _ck_dcm(et_s: float) -> np.ndarray:
+    sclk = sp.sce2c(ORX_NAIF_ID, et_s)
+    cmat, _, found = sp.ckgp(ORX_SPACECRAFT_FRAME_ID, sclk, 120 * 65536.0, "J2000")
+    if not found:
+        raise TruthError(f"CK has no attitude at et {et_s:.1f}")
+    return np.array(cmat)
+
+
+def _rhs_factory(grav, body, eph, mdl, schedule, gm):
+    def ng_eme(t, r):
+        tt = np.array([t])
+        sun = eph.sun_from_bennu(tt)
+        dcm = schedule.dcm_sc_from_eme(tt, r[None], sun, eph.earth_from_bennu(tt))
+        ng = models.ng_accelerations_sc(mdl, r[None], sun, dcm)
+        total_sc = sum(ng.values())[0]
+        return dcm[0].T @ total_sc, sun[0]
+
+    def rhs(t, y):
+        r = y[:3]
+        a_ng, sun = ng_eme(t, r)
+        a_gm, a_sh, a_sun = grav(r, body.w_rad(t), sun, gm)
+        return np.concatenate([y[3:], np.asarray(a_gm + a_sh + a_sun).ravel() + a_ng])
+
+    return rhs
+
+
+def simulate(problem, et_start_s: float, et_end_s: float, eph: ephemeris.ArcEphemeris | None = None,
+             progress=None) -> Truth:
+    """Propagate the truth over [et_start_s, et_end_s] and record it on the arc grid."""
+    t_wall = time.perf_counter()
+    eph = eph or ephemeris.build_arc_ephemeris(problem, et_start_s, et_end_s)
+    mdl = models.truth_models(problem)
+    body = dynamics.BodyFrame.from_config(problem.bennu, et_start_s)
+    grav = dynamics.gravity_function(mdl.gravity, body, "truth_gravity")
+    schedule = AttitudeSchedule.from_config(problem.attitude, et_start_s, et_end_s)
+    gm = problem.bennu.gm_m3ps2
+    y0 = terminator_orbit_state(problem.orbit.radius_m, gm, eph.sun_from_bennu(et_start_s),
+                                math.radians(problem.orbit.argument_of_latitude_deg))
+    step = problem.arc.grid_step_s
+    n = int(round((et_end_s - et_start_s) / step)) + 1
+    et = et_start_s + step * np.arange(n)
+    et[-1] = min(et[-1], et_end_s)
+    rhs = _rhs_factory(grav, body, eph, mdl, schedule, gm)
+    if progress:
+        progress(f"propagating truth over {(et_end_s - et_start_s) / 86400:.2f} days (DOP853, rtol {problem.truth.rtol:g})")
+    sol = solve_ivp(rhs, (et[0], et[-1]), y0, method="DOP853", t_eval=et, rtol=problem.truth.rtol, atol=1e-9)
+    if not sol.success:
+        raise TruthError(f"truth propagation failed: {sol.message}")
+    r, v = sol.y[:3].T.copy(), sol.y[3:].T.copy()
+    sun = eph.sun_from_bennu(et)
+    dcm, mode = schedule.evaluate(et, r, sun, eph.earth_from_bennu(et))
+    acc = _record_accelerations(grav, body, mdl, et, r, sun, dcm, gm)
+    stats = {"rhs_evaluations": int(sol.nfev), "propagation_s": time.perf_counter() - t_wall}
+    return Truth(et, r, v, dcm, mode, acc, eph, mdl, schedule, stats)
+
+
+def _record_accelerations(grav, body, mdl, et, r, sun, dcm, gm) -> dict[str, np.ndarray]:
+    g = grav.map(len(et))
+    a_gm, a_sh, a_sun = (np.asarray(x).T for x in g(r.T, body.w_rad(et)[None, :], sun.T, gm))
+    ng = models.ng_accelerations_sc(mdl, r, sun, dcm)
+    acc = {"gm": a_gm, "sh": a_sh, "third_body": a_sun}
+    for k, a_sc in ng.items():
+        acc[k] = np.einsum("nji,nj->ni", dcm, a_sc)
+    return acc
+
+
+# ------------------------------------------------------------- kernels --
+SCLK_TEMPLATE = """KPL/SCLK
+
+Spacecraft clock for NAIF id {sc} written by slinav_opt: one tick of the
+second field is 1/65536 s and the clock reads TDB seconds past J2000, so
+that a CK written with it can be read without the mission's real SCLK.
+
+\\begindata
+SCLK_KERNEL_ID            = ( @2000-01-01/00:00 )
+SCLK_DATA_TYPE_{n}         = ( 1 )
+SCLK01_TIME_SYSTEM_{n}     = ( 1 )
+SCLK01_N_FIELDS_{n}        = ( 2 )
+SCLK01_MODULI_{n}          = ( 10000000000 65536 )
+SCLK01_OFFSETS_{n}         = ( 0 0 )
+SCLK01_OUTPUT_DELIM_{n}    = ( 1 )
+SCLK_PARTITION_START_{n}   = ( 0.0 )
+SCLK_PARTITION_END_{n}     = ( 6.5536E+14 )
+SCLK01_COEFFICIENTS_{n}    = ( 0.0 0.0 1.0 )
+\\begintext
+"""
+
+
+def write_kernels(truth: Truth, spk_path, ck_path, sclk_path) -> None:
+    """SPK (type 13: spacecraft about Bennu, Bennu about the Sun) and CK (type 3) of a truth."""
+    spk_path, ck_path, sclk_path = Path(spk_path), Path(ck_path), Path(sclk_path)
+    for p in (spk_path, ck_path):
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.unlink(missing_ok=True)
+    sclk_path.write_text(SCLK_TEMPLATE.format(sc=ORX_NAIF_ID, n=-ORX_NAIF_ID))
+    ephemeris.load_kernels([sclk_path])
+    et = truth.et_s
+    states_km = np.hstack([truth.r_eme_m, truth.v_eme_mps]) / 1e3
+    handle = sp.spkopn(str(spk_path), "slinav_opt truth", 1024)
+    try:
+        sp.spkw13(handle, ORX_NAIF_ID, NAIF_BENNU, "J2000", et[0], et[-1], "truth spacecraft", 7, len(et), states_km, et)
+        e = truth.eph.bennu.et_s
+        helio = np.hstack([truth.eph.bennu.pos_m - truth.eph.sun.pos_m, truth.eph.bennu.vel_mps - truth.eph.sun.vel_mps]) / 1e3
+        sp.spkw13(handle, NAIF_BENNU, NAIF_SUN, "J2000", e[0], e[-1], "Bennu heliocentric used by the run", 7, len(e), helio, e)
+    finally:
+        sp.spkcls(handle)
+    quats = np.array([sp.m2q(np.ascontiguousarray(m)) for m in truth.dcm_sc_from_eme])
+    # keep quaternion signs continuous so SPICE interpolates along the short arc
+    for i in range(1, len(quats)):
+        if np.dot(quats[i], quats[i - 1]) < 0:
+            quats[i] = -quats[i]
+    sclk = np.array([sp.sce2c(ORX_NAIF_ID, t) for t in et])
+    av = _angular_velocity(et, truth.dcm_sc_from_eme)
+    handle = sp.ckopn(str(ck_path), "slinav_opt truth attitude", 0)
+    try:
+        sp.ckw03(handle, sclk[0], sclk[-1], ORX_SPACECRAFT_FRAME_ID, "J2000", True, "truth attitude", len(et), sclk, quats, av, 1, sclk[:1])
+    finally:
+        sp.ckcls(handle)
+
+
+def _angular_velocity(et, dcm):
+    """Angular velocity (rad/s, reference frame) of dcm_sc_from_eme by central differences of the rotation."""
+    rot = Rotation.from_matrix(np.transpose(dcm, (0, 2, 1)))
+    w = np.zeros((len(et), 3))
+    if len(et) > 1:
+        d = (rot[1:] * rot[:-1].inv()).as_rotvec() / np.diff(et)[:, None]
+        w[1:] += d
+        w[:-1] += d
+        w[1:-1] /= 2
+    return w
+
+
+def read_kernels(problem, spk_path, ck_path, sclk_path, et_start_s: float, et_end_s: float,
+                 eph: ephemeris.ArcEphemeris | None = None) -> Truth:
+    """A truth from SPK + CK (+ SCLK): e.g. the real reconstructed OSIRIS-REx kernels."""
+    for p in (spk_path, ck_path, sclk_path):
+        if not Path(p).is_file():
+            raise TruthError(f"truth kernel not found: {p}")
+    ephemeris.load_kernels([spk_path, ck_path, sclk_path])
+    eph = eph or ephemeris.build_arc_ephemeris(problem, et_start_s, et_end_s)
+    step = problem.arc.grid_step_s
+    n = int(round((et_end_s - et_start_s) / step)) + 1
+    et = et_start_s + step * np.arange(n)
+    try:
+        states = np.array([sp.spkgeo(ORX_NAIF_ID, float(t), "J2000", NAIF_BENNU)[0] for t in et]) * 1e3
+    except sp.utils.exceptions.SpiceyError as exc:
+        raise TruthError(f"SPK does not cover the arc: {exc.short}") from None
+    dcm = np.array([_ck_dcm(float(t)) for t in et])
+    mdl = models.truth_models(problem)
+    body = dynamics.BodyFrame.from_config(problem.bennu, et_start_s)
+    grav = dynamics.gravity_function(mdl.gravity, body, "truth_gravity")
+    sun = eph.sun_from_bennu(et)
+    acc = _record_accelerations(grav, body, mdl, et, states[:, :3], sun, dcm, problem.bennu.gm_m3ps2)
+    return Truth(et, states[:, :3], states[:, 3:], dcm, np.zeros(len(et), dtype=np.int8), acc, eph, mdl, None,
+                 {}, (str(sclk_path), str(ck_path)))
