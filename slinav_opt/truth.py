@@ -91,9 +91,10 @@ class Truth:
 
 def _ck_dcm(et_s: float) -> np.ndarray:
     sclk = sp.sce2c(ORX_NAIF_ID, et_s)
-    cmat, _, found = sp.ckgp(ORX_SPACECRAFT_FRAME_ID, sclk, 120 * 65536.0, "J2000")
-    if not found:
-        raise TruthError(f"CK has no attitude at et {et_s:.1f}")
+    try:
+        cmat, _ = sp.ckgp(ORX_SPACECRAFT_FRAME_ID, sclk, 120 * 65536.0, "J2000")
+    except sp.utils.exceptions.SpiceyError:
+        raise TruthError(f"CK has no attitude at et {et_s:.1f}") from None
     return np.array(cmat)
 
 

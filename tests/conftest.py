@@ -51,3 +51,53 @@ def eph_a(problem_a):
 @pytest.fixture(scope="session")
 def eph_b(problem_b):
     return _arc_ephemeris(problem_b)
+
+
+def short_truth(problem, hours: float):
+    from slinav_opt import ephemeris, truth
+
+    et0 = ephemeris.et_from_utc(problem.arc.start_utc)
+    et1 = et0 + hours * 3600.0
+    eph = ephemeris.build_arc_ephemeris(problem, et0, et1)
+    return truth.simulate(problem, et0, et1, eph)
+
+
+@pytest.fixture(scope="session")
+def truth_a_14h(problem_a):
+    return short_truth(problem_a, 14.0)
+
+
+@pytest.fixture(scope="session")
+def truth_b_14h(problem_b):
+    return short_truth(problem_b, 14.0)
+
+
+def fd_check(fn, args, wrt: int, rel_tol=1e-6, step=None):
+    """Compare the CasADi Jacobian of output 0 of fn w.r.t. input `wrt` with central differences."""
+    import casadi as ca
+    import numpy as np
+
+    syms = [ca.SX.sym(f"a{i}", fn.size1_in(i), fn.size2_in(i)) for i in range(fn.n_in())]
+    out = fn(*syms)
+    out0 = out[0] if isinstance(out, (list, tuple)) else out
+    jac = ca.Function("J", syms, [ca.jacobian(out0, syms[wrt])])
+    j_ad = np.array(jac(*args))
+    x0 = np.array(args[wrt], dtype=float).reshape(-1, order="F")
+    cols = []
+    for i in range(len(x0)):
+        h = step if step is not None else 1e-6 * max(abs(x0[i]), 1e-3)
+        xp, xm = x0.copy(), x0.copy()
+        xp[i] += h
+        xm[i] -= h
+        ap, am = list(args), list(args)
+        ap[wrt], am[wrt] = xp.reshape(np.shape(args[wrt]), order="F"), xm.reshape(np.shape(args[wrt]), order="F")
+        fp = fn(*ap)
+        fm = fn(*am)
+        fp = fp[0] if isinstance(fp, (list, tuple)) else fp
+        fm = fm[0] if isinstance(fm, (list, tuple)) else fm
+        cols.append((np.array(fp) - np.array(fm)).ravel(order="F") / (2 * h))
+    j_fd = np.stack(cols, axis=1)
+    scale = np.abs(j_ad).max()
+    err = np.abs(j_ad - j_fd).max() / scale
+    assert err < rel_tol, f"relative Jacobian error {err:.2e}"
+    return err

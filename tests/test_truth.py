@@ -1,0 +1,137 @@
+"""Truth world: attitude geometry, integrator accuracy, kernel round trip, the study's magnitudes."""
+
+import math
+
+import numpy as np
+import pytest
+import spiceypy as sp
+
+from slinav_opt import attitude, dynamics, forces, metrics, models, truth
+from conftest import fd_check
+
+
+def _rk4_along(tr, field, body, substeps=6, gm=None, ng=True):
+    """Propagate with the estimators' discrete step, NG (truth) fed in at the stage epochs."""
+    grav = dynamics.gravity_function(field, body)
+    step = dynamics.step_function(grav, 60.0, substeps)
+    et_st = dynamics.stage_epochs(tr.et_s, substeps)
+    flat = et_st.ravel()
+    sun = tr.eph.sun_from_bennu(flat).reshape(*et_st.shape, 3)
+    if ng:
+        ng_sc = sum(tr.ng_sc(flat).values())
+        a_ng = np.einsum("nji,nj->ni", tr.attitude(flat), ng_sc).reshape(*et_st.shape, 3)
+    else:
+        a_ng = np.zeros((*et_st.shape, 3))
+    env = dynamics.pack_env(body.w_rad(et_st), sun, a_ng, np.repeat(np.eye(3)[None], len(tr.et_s) - 1, 0))
+    x = np.r_[tr.r_eme_m[0], tr.v_eme_mps[0]]
+    out = [x]
+    for k in range(len(tr.et_s) - 1):
+        x = np.array(step(x, np.zeros(3), env[k], gm or tr.models.gravity.gm_m3ps2, 1.0)).ravel()
+        out.append(x)
+    return np.array(out)
+
+
+def test_science_and_earth_attitudes_point_where_they_should(truth_a_14h):
+    tr = truth_a_14h
+    for i in range(0, len(tr.et_s), 37):
+        m = tr.dcm_sc_from_eme[i]
+        assert np.abs(m @ m.T - np.eye(3)).max() < 1e-12 and np.linalg.det(m) > 0
+        nadir = -tr.r_eme_m[i] / np.linalg.norm(tr.r_eme_m[i])
+        if tr.mode[i] == attitude.SCIENCE:
+            assert np.dot(m[2], nadir) > 1 - 1e-12
+            sun = tr.eph.sun_from_bennu(tr.et_s[i]) - tr.r_eme_m[i]
+            assert np.dot(m[0], sun) > 0.99 * np.linalg.norm(sun)  # terminator orbit: Sun ~ perpendicular to nadir
+        if tr.mode[i] == attitude.EARTH:
+            earth = tr.eph.earth_from_bennu(tr.et_s[i]) - tr.r_eme_m[i]
+            assert np.dot(m[0], earth / np.linalg.norm(earth)) > 1 - 1e-12
+
+
+def test_orbit_a_has_four_daily_five_hour_windows(problem_a):
+    from slinav_opt import ephemeris
+
+    et0, et1 = ephemeris.et_from_utc(problem_a.arc.start_utc), ephemeris.et_from_utc(problem_a.arc.end_utc)
+    sched = attitude.AttitudeSchedule.from_config(problem_a.attitude, et0, et1)
+    assert len(sched.earth_windows) == 4
+    assert all(abs(w.end_s - w.start_s - 5 * 3600) < 1e-6 for w in sched.earth_windows)
+    assert len(sched.imaging_windows) >= 6
+
+
+def test_slews_are_smooth(truth_a_14h):
+    tr = truth_a_14h
+    w = tr.schedule.earth_windows[0]
+    et = np.arange(w.start_s - 1300, w.start_s + 100, 1.0)
+    dcm = tr.attitude(et)
+    steps = [math.acos(np.clip((np.trace(dcm[i + 1] @ dcm[i].T) - 1) / 2, -1, 1)) for i in range(len(et) - 1)]
+    assert max(steps) < math.radians(0.2)  # < 0.2 deg per second: no jumps
+
+
+def test_rk4_step_two_body_matches_kepler(problem_a):
+    body = dynamics.BodyFrame.from_config(problem_a.bennu, 6.0e8)
+    zero = forces.GravityField(4.89, 260.0, np.zeros((1, 1)), np.zeros((1, 1)))
+    step = dynamics.step_function(dynamics.gravity_function(zero, body), 60.0, 2)
+    x0 = np.array([1500.0, 0.0, 0.0, 0.0, 0.05, 0.02])
+    far_sun = np.array([1e30, 0.0, 0.0])  # tide vanishes
+    env = np.r_[np.tile(np.r_[0.0, far_sun, 0, 0, 0], 5), np.eye(3).ravel()]
+    x = x0
+    for _ in range(1440):
+        x = np.array(step(x, np.zeros(3), env, 4.89, 1.0)).ravel()
+    ref = np.array(sp.prop2b(4.89e-9, x0 / 1e3, 86400.0)) * 1e3
+    assert np.linalg.norm(x[:3] - ref[:3]) < 1e-3
+
+
+def test_truth_agrees_with_the_estimators_discrete_dynamics(truth_a_14h, problem_a):
+    """DOP853 truth vs the RK4 step function with the same models: < 1 mm over 14 h."""
+    tr = truth_a_14h
+    body = dynamics.BodyFrame.from_config(problem_a.bennu, tr.et_s[0])
+    xs = _rk4_along(tr, tr.models.gravity, body)
+    err = np.linalg.norm(xs[:, :3] - tr.r_eme_m, axis=1)
+    print(f"max |RK4 - DOP853| over 14 h: {err.max() * 1e3:.3f} mm")
+    assert err.max() < 1e-3
+
+
+def test_step_function_jacobians(problem_a):
+    field = models.filter_models(problem_a).gravity
+    body = dynamics.BodyFrame.from_config(problem_a.bennu, 6.0e8)
+    step = dynamics.step_function(dynamics.gravity_function(field, body), 60.0, 2)
+    x = np.array([1200.0, -700.0, 500.0, 0.02, 0.04, -0.01])
+    env = np.r_[np.tile(np.r_[1.0, 1.1e11, 0.5e11, 0.1e11, 3e-8, -1e-8, 2e-9], 5), np.eye(3).ravel()]
+    args = [x, np.array([1e-9, 2e-9, -1e-9]), env, 4.89, 1.0]
+    fd_check(step, args, 0, step=1e-4)
+    fd_check(step, args, 1, step=1e-10)
+    fd_check(step, args, 3, step=1e-2)  # x_next ~ 1e3 m: smaller steps drown in rounding
+    fd_check(step, args, 4, step=0.5)
+
+
+def test_kernel_round_trip(truth_a_14h, problem_a, tmp_path):
+    tr = truth_a_14h
+    truth.write_kernels(tr, tmp_path / "truth.bsp", tmp_path / "truth.bc", tmp_path / "truth.tsc")
+    back = truth.read_kernels(problem_a, tmp_path / "truth.bsp", tmp_path / "truth.bc", tmp_path / "truth.tsc",
+                              tr.et_s[0], tr.et_s[-1], tr.eph)
+    dpos = np.linalg.norm(back.r_eme_m - tr.r_eme_m, axis=1).max()
+    dang = max(math.acos(np.clip((np.trace(a @ b.T) - 1) / 2, -1, 1)) for a, b in zip(back.dcm_sc_from_eme, tr.dcm_sc_from_eme))
+    print(f"round trip: {dpos * 1e3:.2e} mm, {dang * 1e6:.2e} urad")
+    assert dpos < 1e-3 and dang < 1e-6
+    helio = np.array(sp.spkgeo(2101955, float(tr.et_s[5]), "J2000", 10)[0][:3]) * 1e3
+    assert np.linalg.norm(helio - (tr.eph.bennu.pos(tr.et_s[5]) - tr.eph.sun.pos(tr.et_s[5]))) < 1e-3
+
+
+def test_study_magnitudes(problem_a, problem_b, truth_a_14h, truth_b_14h):
+    """FACTS.md: SRP 3e-8..2e-7 in A and smaller in B; SH ~10x larger in B; NG mismodelling 5e-10..3e-8 per axis."""
+    ta = metrics.acceleration_table(problem_a, truth_a_14h)
+    tb = metrics.acceleration_table(problem_b, truth_b_14h)
+    sa, sb = ta["summary"], tb["summary"]
+    assert 3e-8 < sa["srp"]["rms_mps2"] < 2e-7
+    assert sb["srp"]["rms_mps2"] < sa["srp"]["rms_mps2"]
+    ratio = sb["sh"]["rms_mps2"] / sa["sh"]["rms_mps2"]
+    print(f"SRP A {sa['srp']['rms_mps2']:.2e} B {sb['srp']['rms_mps2']:.2e}; SH B/A {ratio:.1f}")
+    assert 3 < ratio < 30
+    for s in (sa, sb):
+        assert all(5e-10 <= x <= 3e-8 for x in s["ng_mismodel_rms_mps2"]), s["ng_mismodel_rms_mps2"]
+    # visible jumps at the Earth-pointing slews: the mismodelling changes across each slew by more than its spread within
+    for tr, t in ((truth_a_14h, ta), (truth_b_14h, tb)):
+        w = tr.schedule.earth_windows[0]
+        inside = (tr.et_s > w.start_s + 600) & (tr.et_s < w.end_s - 600)
+        before = (tr.et_s < w.start_s - tr.schedule.slew_duration_s - 60) & (tr.et_s > w.start_s - 3 * 3600)
+        jump = np.linalg.norm(t["mismodel_sc"][inside].mean(0) - t["mismodel_sc"][before].mean(0))
+        spread = np.linalg.norm(t["mismodel_sc"][before].std(0))
+        assert jump > 3 * spread and jump > 1e-9
