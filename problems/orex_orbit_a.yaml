@@ -62,7 +62,7 @@ tracking:
   reduced_drop_passes: [3]      # the study's reduced-DSN case for Orbit A
 accelerometer:
   sample_s: 60.0
-  substeps: 60
+  substeps: 10                  # quadrature of the true delta-V every 6 s
 truth:
   gravity_degree: 16
   synthetic_seed: 2019

@@ -58,3 +58,74 @@ COMMANDS = {
     "models": ("evaluate every acceleration along the truth; figures of magnitudes and non-gravitational mismodelling",
                _args_models, _cmd_models),
 }
+
+
+# -------------------------------------------------------------- simulate --
+def _args_simulate(p):
+    p.add_argument("problem", help="problem file")
+    p.add_argument("--run", default=None, help="run configuration (measurement types, accelerometer sigma, DSN schedule)")
+    p.add_argument("--seed", type=int, default=None, help="Monte Carlo profile seed (overrides the run's)")
+    p.add_argument("--hours", type=float, default=None, help="only the first HOURS of the arc")
+    p.add_argument("--out", default="out/simulate", help="output folder")
+
+
+def _load_problem_and_run(problem_path, run_path, seed=None, hours=None):
+    from .config import Run, load_problem, load_run
+
+    if run_path:
+        run, problem = load_run(run_path)
+        if problem_path and load_problem(problem_path).name != problem.name:
+            from .cli import InputError
+
+            raise InputError(f"{run_path} names problem {problem.name}, not {problem_path}")
+    else:
+        problem = load_problem(problem_path)
+        run = Run(problem=str(problem_path))
+    update = {}
+    if seed is not None:
+        update["seed"] = seed
+    if hours is not None:
+        update["arc_duration_h"] = hours
+    return (run.model_copy(update=update) if update else run), problem
+
+
+def write_scenario_files(out: Path, sc) -> None:
+    """observations.tdm, truth kernels, a measurement plot: everything needed to re-check a run."""
+    from . import tdm, truth
+
+    report.write_text(out / "observations.tdm", tdm.format_tdm(sc.used))
+    tmp = out / ".kernels"
+    truth.write_kernels(sc.truth, tmp / "truth.bsp", tmp / "truth.bc", tmp / "truth.tsc")
+    for name in ("truth.bsp", "truth.bc", "truth.tsc"):
+        report.write_bytes(out / name, (tmp / name).read_bytes())
+        (tmp / name).unlink()
+    tmp.rmdir()
+    report.plot_measurements(out / "measurements.png", sc)
+
+
+def _cmd_simulate(args) -> int:
+    from . import ephemeris, scenario
+
+    run, problem = _load_problem_and_run(args.problem, args.run, args.seed, args.hours)
+    sc = scenario.build(problem, run, progress)
+    out = Path(args.out)
+    write_scenario_files(out, sc)
+    summary = {
+        "problem": problem.name, "seed": run.seed, "dsn": run.dsn, "counts": sc.used.counts(),
+        "passes": [{"number": p.number, "station": p.station, "start_utc": ephemeris.utc_from_et(p.start_s, 0),
+                    "end_utc": ephemeris.utc_from_et(p.end_s, 0)} for p in sc.used.passes],
+        "accelerometer_sigma_mps2": sc.used.dv_sigma_mps,
+        "accelerometer_asd_mps2_per_rthz": None if sc.used.dv_sigma_mps is None else sc.used.dv_sigma_mps * problem.accelerometer.sample_s ** 0.5,
+    }
+    report.write_json(out / "summary.json", summary)
+    c = summary["counts"]
+    print(f"{problem.name}: {len(summary['passes'])} passes, range {sum(c['range'].values())}, "
+          f"Doppler {sum(c['doppler'].values())}, delta-V {c['accelerometer']}")
+    for p in summary["passes"]:
+        print(f"  pass {p['number']}: {p['station']} {p['start_utc']} .. {p['end_utc']}")
+    print(f"wrote {out}/observations.tdm, truth.bsp, truth.bc, truth.tsc, measurements.png, summary.json")
+    return 0
+
+
+COMMANDS["simulate"] = ("simulate DSN range/Doppler and accelerometer delta-V along the truth; TDM + truth kernels",
+                        _args_simulate, _cmd_simulate)

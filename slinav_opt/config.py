@@ -170,7 +170,9 @@ class Tracking(_Frozen):
 
 class Accelerometer(_Frozen):
     sample_s: PositiveFloat = 60.0
-    substeps: Annotated[int, Field(ge=1, le=600)] = 60
+    substeps: Annotated[int, Field(ge=1, le=600)] = Field(
+        10, description="quadrature points per sample for the true delta-V (6 s: the NG acceleration is smooth on that scale)"
+    )
     bias_mps2: Vec3 = (0.0, 0.0, 0.0)
     scale_factor: Vec3 = (0.0, 0.0, 0.0)
     misalignment_rad: Vec3 = (0.0, 0.0, 0.0)

@@ -81,28 +81,46 @@ def utc_from_et(et_s: float, digits: int = 3) -> str:
 
 @dataclass(frozen=True)
 class Sampled:
-    """Positions and velocities (m, m/s) of one point on a time grid, Hermite-interpolated."""
+    """Positions and velocities (m, m/s) of one point on a time grid, Hermite-interpolated.
+
+    The spline runs on time relative to the grid's first epoch: an absolute
+    TDB epoch near 6e8 s carries only ~1e-7 s, which is 4 mm of Bennu's
+    heliocentric motion, whereas offsets of days carry ~1e-10 s. Light-time
+    work therefore uses ``pos_rel`` with offsets from ``t_ref``.
+    """
 
     et_s: np.ndarray
     pos_m: np.ndarray
     vel_mps: np.ndarray
 
+    @property
+    def t_ref(self) -> float:
+        return float(self.et_s[0])
+
     @cached_property
     def _spline(self) -> CubicHermiteSpline:
-        return CubicHermiteSpline(self.et_s, self.pos_m, self.vel_mps, axis=0)
+        return CubicHermiteSpline(self.et_s - self.t_ref, self.pos_m, self.vel_mps, axis=0)
 
     def pos(self, et_s):
-        self._check(et_s)
-        return self._spline(et_s)
+        return self.pos_rel(np.asarray(et_s) - self.t_ref)
 
     def vel(self, et_s):
-        self._check(et_s)
-        return self._spline(et_s, 1)
+        return self.vel_rel(np.asarray(et_s) - self.t_ref)
 
-    def _check(self, et_s):
-        lo, hi = np.min(et_s), np.max(et_s)
-        if lo < self.et_s[0] - 1e-6 or hi > self.et_s[-1] + 1e-6:
-            raise EphemerisError(f"time {lo:.1f}..{hi:.1f} outside the sampled span {self.et_s[0]:.1f}..{self.et_s[-1]:.1f}")
+    def pos_rel(self, x_s):
+        self._check(x_s)
+        return self._spline(x_s)
+
+    def vel_rel(self, x_s):
+        self._check(x_s)
+        return self._spline(x_s, 1)
+
+    def _check(self, x_s):
+        lo, hi = np.min(x_s), np.max(x_s)
+        span = self.et_s[-1] - self.t_ref
+        if lo < -1e-6 or hi > span + 1e-6:
+            raise EphemerisError(f"time {lo + self.t_ref:.1f}..{hi + self.t_ref:.1f} outside the sampled span "
+                                 f"{self.et_s[0]:.1f}..{self.et_s[-1]:.1f}")
 
     def __sub__(self, other: "Sampled") -> "Sampled":
         return Sampled(self.et_s, self.pos_m - other.pos_m, self.vel_mps - other.vel_mps)
@@ -194,8 +212,16 @@ class ArcEphemeris:
     def earth_from_bennu(self, et_s):
         return self.earth.pos(et_s) - self.bennu.pos(et_s)
 
+    @property
+    def t_ref(self) -> float:
+        """Reference epoch of the relative times used by light-time work (start of the sampled span)."""
+        return self.bennu.t_ref
+
     def station_ssb(self, name: str, et_s):
         return self.earth.pos(et_s) + self.stations[name].state.pos(et_s)
+
+    def station_ssb_rel(self, name: str, x_s):
+        return self.earth.pos_rel(x_s) + self.stations[name].state.pos_rel(x_s)
 
     def elevation_rad(self, name: str, et_s):
         """Geometric elevation of Bennu above the station's horizon."""
@@ -258,3 +284,26 @@ def geometry_summary(problem, eph: ArcEphemeris) -> dict:
         "station_visibility_h": {n: sum(b - a for a, b in w) / 3600.0 for n, w in windows.items()},
         "station_windows_utc": {n: [[utc_from_et(a, 0), utc_from_et(b, 0)] for a, b in w] for n, w in windows.items()},
     }
+
+
+def utc_second_grid(et_start_s: float, et_end_s: float, step_s: float) -> np.ndarray:
+    """Epochs from et_start_s to et_end_s every step_s that fall on whole UTC seconds.
+
+    They are str2et of their own ISO strings, so writing them as UTC with
+    microseconds and reading them back returns the same doubles.
+    """
+    from datetime import datetime, timedelta
+
+    load_kernels()
+    first = datetime.fromisoformat(sp.et2utc(float(et_start_s), "ISOC", 0))
+    if et_from_utc(first.isoformat()) < et_start_s - 1e-6:
+        first += timedelta(seconds=1)
+    out = []
+    k = 0
+    while True:
+        s = (first + timedelta(seconds=k * step_s)).isoformat(timespec="microseconds")
+        et = float(sp.str2et(s))
+        if et > et_end_s + 1e-6:
+            return np.array(out)
+        out.append(et)
+        k += 1

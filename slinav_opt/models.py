@@ -158,11 +158,14 @@ def plate_functions(plates: forces.PlateModel):
     return _PLATE_FUNCTIONS[key][1:]
 
 
-def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, chunk: int = 20000) -> dict[str, np.ndarray]:
+def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, chunk: int = 20000,
+                        body_light_stride: int = 1) -> dict[str, np.ndarray]:
     """Non-gravitational accelerations in the spacecraft frame, batched over N samples.
 
     r_eme_m (N, 3) spacecraft about Bennu; sun_eme_m (N, 3) Sun about Bennu;
     dcm_sc_from_eme (N, 3, 3). Returns srp, albedo, infrared, thermal (N, 3).
+    body_light_stride > 1 evaluates Bennu's light (which changes over hours, with
+    position only) on every stride-th of evenly spaced samples and interpolates.
     """
     r_eme_m = np.atleast_2d(r_eme_m)
     n = len(r_eme_m)
@@ -188,10 +191,24 @@ def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, c
         if models.albedo_enabled:
             flux = SOLAR_FLUX_1AU_WPM2 * (AU_M / np.linalg.norm(sun, axis=1)) ** 2
             u_sun = sun / np.linalg.norm(sun, axis=1, keepdims=True)
-            sources = forces.body_radiation_sources(r, u_sun, *facets, flux, models.albedo)
+            sources = _body_sources(r, u_sun, facets, flux, models.albedo, body_light_stride)
             for key, (e, d_eme) in zip(("albedo", "infrared"), sources):
                 d_sc = np.einsum("nij,nj->ni", dcm, d_eme)
                 out[key][sl] = np.asarray(body_fn.map(m)(d_sc.T, (e / SPEED_OF_LIGHT_MPS)[None, :], s_sc.T)).T
+    return out
+
+
+def _body_sources(r, u_sun, facets, flux, albedo, stride):
+    if stride <= 1 or len(r) <= 2 * stride:
+        return forces.body_radiation_sources(r, u_sun, *facets, flux, albedo)
+    idx = np.unique(np.r_[np.arange(0, len(r), stride), len(r) - 1])
+    coarse = forces.body_radiation_sources(r[idx], u_sun[idx], *facets, flux[idx], albedo)
+    x = np.arange(len(r))
+    out = []
+    for e, d in coarse:
+        ei = np.interp(x, idx, e)
+        di = np.stack([np.interp(x, idx, d[:, j]) for j in range(3)], axis=1)
+        out.append((ei, di / np.linalg.norm(di, axis=1, keepdims=True)))
     return out
 
 

@@ -146,3 +146,27 @@ def format_acceleration_table(summary: dict) -> str:
     m = summary["ng_mismodel_rms_mps2"]
     lines.append(f"  NG mismodelling rms (sc X, Y, Z): {m[0]:.2e} {m[1]:.2e} {m[2]:.2e} m/s^2")
     return "\n".join(lines)
+
+
+def plot_measurements(path, sc):
+    obs = sc.used
+    fig, axes = figure(3, 1, figsize=(9, 7), sharex=True)
+    t0 = sc.et_start_s
+    for k, ax, label, unit, f in ((0, axes[0], "range", "km", 1e-3), (1, axes[1], "Doppler (range rate)", "mm/s", 1e3)):
+        sel = obs.kind == k
+        for st in sorted(set(obs.station[sel])):
+            m = sel & (obs.station == st)
+            ax.plot((obs.et_s[m] - t0) / 3600, obs.value[m] * f, ".", ms=2, label=st)
+        ax.set_ylabel(f"{label} [{unit}]")
+        ax.grid(True, alpha=0.3)
+        if sel.any():
+            ax.legend(fontsize=8)
+    if len(obs.dv_et_s):
+        for i in range(3):
+            axes[2].plot((obs.dv_et_s - t0) / 3600, obs.dv_sc_mps[:, i] / obs.dv_sample_s * 1e9, lw=0.6, label="XYZ"[i])
+        axes[2].set_ylabel("delta-V / sample [nm/s$^2$]")
+        axes[2].legend(fontsize=8)
+    axes[2].grid(True, alpha=0.3)
+    axes[2].set_xlabel("hours from arc start")
+    axes[0].set_title("simulated observations")
+    return save_figure(fig, path)

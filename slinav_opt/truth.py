@@ -62,14 +62,20 @@ class Truth:
 
     def _spline(self):
         if not hasattr(self, "_sp"):
-            self._sp = CubicHermiteSpline(self.et_s, self.r_eme_m, self.v_eme_mps, axis=0)
+            self._sp = CubicHermiteSpline(self.et_s - self.et_s[0], self.r_eme_m, self.v_eme_mps, axis=0)
         return self._sp
 
     def position(self, et_s):
-        return self._spline()(et_s)
+        return self._spline()(np.asarray(et_s) - self.et_s[0])
 
     def velocity(self, et_s):
-        return self._spline()(et_s, 1)
+        return self._spline()(np.asarray(et_s) - self.et_s[0], 1)
+
+    def position_rel_for(self, eph):
+        """Position as a function of offsets from eph.t_ref (precise light-time work)."""
+        shift = eph.t_ref - self.et_s[0]  # exact: two nearby doubles
+        spline = self._spline()
+        return lambda x: spline(np.asarray(x) + shift)
 
     def attitude(self, et_s):
         """dcm_sc_from_eme (N, 3, 3) at any epochs: from the schedule or from the CK."""
@@ -79,10 +85,11 @@ class Truth:
             return self.schedule.dcm_sc_from_eme(et_s, r, self.eph.sun_from_bennu(et_s), self.eph.earth_from_bennu(et_s))
         return np.array([_ck_dcm(t) for t in et_s])
 
-    def ng_sc(self, et_s) -> dict[str, np.ndarray]:
+    def ng_sc(self, et_s, body_light_stride: int = 1) -> dict[str, np.ndarray]:
         """True non-gravitational accelerations in the spacecraft frame at any epochs (N, 3) each."""
         et_s = np.atleast_1d(et_s)
-        return models.ng_accelerations_sc(self.models, self.position(et_s), self.eph.sun_from_bennu(et_s), self.attitude(et_s))
+        return models.ng_accelerations_sc(self.models, self.position(et_s), self.eph.sun_from_bennu(et_s), self.attitude(et_s),
+                                          body_light_stride=body_light_stride)
 
     @property
     def total_ng_names(self):

@@ -1,0 +1,51 @@
+"""One scenario: ephemeris, truth and observations for a problem and a run configuration."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from . import ephemeris, tracking, truth
+from .attitude import AttitudeSchedule
+
+
+@dataclass
+class Scenario:
+    problem: object
+    run: object
+    et_start_s: float
+    et_end_s: float
+    eph: ephemeris.ArcEphemeris
+    truth: truth.Truth
+    observations: tracking.Observations  # the full simulated set
+    used: tracking.Observations  # what the run's estimator processes
+
+    @property
+    def passes(self):
+        return self.observations.passes
+
+
+def arc_bounds(problem, run=None) -> tuple[float, float]:
+    et0 = ephemeris.et_from_utc(problem.arc.start_utc)
+    et1 = ephemeris.et_from_utc(problem.arc.end_utc)
+    if run is not None and run.arc_duration_h is not None:
+        et1 = min(et1, et0 + run.arc_duration_h * 3600.0)
+    return et0, et1
+
+
+def build(problem, run, progress=None, truth_world: truth.Truth | None = None) -> Scenario:
+    """Simulate (or reuse) the truth and the observations of one Monte Carlo profile (run.seed)."""
+    say = progress or (lambda msg: None)
+    et0, et1 = arc_bounds(problem, run)
+    if truth_world is None:
+        say("sampling ephemerides")
+        eph = ephemeris.build_arc_ephemeris(problem, et0, et1)
+        truth_world = truth.simulate(problem, et0, et1, eph, progress=say)
+        say(f"truth propagated in {truth_world.stats['propagation_s']:.1f} s")
+    eph = truth_world.eph
+    sched = truth_world.schedule or AttitudeSchedule.from_config(problem.attitude, et0, et1)
+    passes = tracking.plan_passes(eph, sched.earth_windows, [s.name for s in problem.stations], problem.tracking.elevation_mask_deg)
+    say(f"simulating {len(passes)} DSN passes and the accelerometer (seed {run.seed})")
+    obs = tracking.simulate(problem, run, eph, truth_world, passes, run.seed, ephemeris.utc_second_grid)
+    drop = problem.tracking.reduced_drop_passes if run.dsn == "reduced" else ()
+    used = obs.select(run.measurements, drop)
+    return Scenario(problem, run, et0, et1, eph, truth_world, obs, used)

@@ -1,0 +1,253 @@
+"""Measurements: DSN passes, two-way range and Doppler with light time, accelerometer delta-V.
+
+One definition of each measurement serves simulation and estimation:
+
+* ``two_way_range_m`` gives the one-way-equivalent two-way range from the
+  spacecraft position about Bennu at the bounce time and the two light-time
+  geometry vectors; simulation solves the light time to convergence, the
+  estimators hold it at the reference solution (its state dependence,
+  ~1e-4 of a position change, is far below the noise);
+* Doppler is the difference of two such ranges over the count interval;
+* delta-V is the integral of the spacecraft-frame non-gravitational
+  acceleration over a sample, through the sensor error model of the study's
+  Eq. (3): dV = sum (I + Sigma + Lambda + Omega)(a_ng + b + v) dt.
+
+The per-shot sigma is the standard deviation of the sample-mean
+acceleration over one sample of ``sample_s``; the amplitude spectral
+density of the same white noise is ASD = sigma * sqrt(sample_s)
+(e.g. 1e-9 m/s^2 over 60 s is 7.75e-9 m/s^2/sqrt(Hz)).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import algebra as al
+from .constants import SPEED_OF_LIGHT_MPS
+
+RANGE, DOPPLER = 0, 1
+STREAMS = {"range": 11, "doppler": 12, "accelerometer": 13, "initial": 14}
+
+
+def noise_generator(seed: int, stream: str) -> np.random.Generator:
+    """Independent, reproducible stream per (profile seed, measurement type)."""
+    return np.random.default_rng([seed, STREAMS[stream]])
+
+
+def asd_from_sigma(sigma_mps2: float, sample_s: float) -> float:
+    """Amplitude spectral density (m/s^2/sqrt(Hz)) of white noise with per-sample sigma."""
+    return sigma_mps2 * math.sqrt(sample_s)
+
+
+# ------------------------------------------------------------ models --
+def two_way_range_m(r_sc_m, d_down_m, d_up_m):
+    """(|r + d_down| + |r + d_up|) / 2, with d = R_bennu(t_bounce) - R_station(t_receive / t_transmit)."""
+    return 0.5 * (al.norm(r_sc_m + d_down_m) + al.norm(r_sc_m + d_up_m))
+
+
+def taylor_position(r_m, v_mps, a_mps2, dt_s):
+    """Position dt_s after a node from its state and acceleration (|dt| <= half a node step)."""
+    return r_m + dt_s * v_mps + 0.5 * dt_s * dt_s * a_mps2
+
+
+@dataclass(frozen=True)
+class LightTime:
+    """Solved two-way light-time geometry for measurements received at et_receive_s.
+
+    Bounce and transmit times are kept as offsets from the ephemeris reference
+    epoch (``x_*_s``), which carry 1e-10 s where absolute epochs carry 1e-7 s.
+    """
+
+    et_receive_s: np.ndarray
+    x_receive_s: np.ndarray
+    x_bounce_s: np.ndarray
+    x_transmit_s: np.ndarray
+    d_down_m: np.ndarray  # (N, 3)
+    d_up_m: np.ndarray  # (N, 3)
+    range_m: np.ndarray
+
+    @property
+    def downlink_s(self):
+        return self.x_receive_s - self.x_bounce_s
+
+    @property
+    def uplink_s(self):
+        return self.x_bounce_s - self.x_transmit_s
+
+
+def solve_light_time(eph, station: str, et_receive_s, sc_position_rel, tol_s: float = 1e-12, max_iter: int = 12) -> LightTime:
+    """Iterate the downlink then the uplink leg in the barycentric frame (Newtonian, no Shapiro delay).
+
+    sc_position_rel(x) -> spacecraft about Bennu (N, 3) at offsets x from eph.t_ref
+    (see Truth.position_rel_for). Each leg converges by a factor v/c ~ 1e-4 per
+    iteration; iteration stops at tol_s or at rounding.
+    """
+    t_r = np.atleast_1d(np.asarray(et_receive_s, dtype=float))
+    x_r = t_r - eph.t_ref
+    st_r = eph.station_ssb_rel(station, x_r)
+
+    def leg(x_end, fixed_end_pos, sc_at_start):
+        x = x_end - np.linalg.norm(eph.bennu.pos_rel(x_end) - fixed_end_pos, axis=1) / SPEED_OF_LIGHT_MPS
+        for _ in range(max_iter):
+            new = x_end - np.linalg.norm(sc_at_start(x), axis=1) / SPEED_OF_LIGHT_MPS
+            change = np.max(np.abs(new - x))
+            x = new
+            if change < tol_s:
+                break
+        return x
+
+    x_b = leg(x_r, st_r, lambda x: sc_position_rel(x) + eph.bennu.pos_rel(x) - st_r)
+    bennu_b = eph.bennu.pos_rel(x_b)
+    r_b = sc_position_rel(x_b)
+    x_t = np.empty_like(x_b)
+    x_t[:] = x_b - np.linalg.norm(r_b + bennu_b - eph.station_ssb_rel(station, x_b), axis=1) / SPEED_OF_LIGHT_MPS
+    for _ in range(max_iter):
+        new = x_b - np.linalg.norm(r_b + bennu_b - eph.station_ssb_rel(station, x_t), axis=1) / SPEED_OF_LIGHT_MPS
+        change = np.max(np.abs(new - x_t))
+        x_t = new
+        if change < tol_s:
+            break
+    d_down = bennu_b - st_r
+    d_up = bennu_b - eph.station_ssb_rel(station, x_t)
+    return LightTime(t_r, x_r, x_b, x_t, d_down, d_up, two_way_range_np(r_b, d_down, d_up))
+
+
+def two_way_range_np(r_sc_m, d_down_m, d_up_m):
+    """Batched numpy form of two_way_range_m over rows."""
+    return 0.5 * (np.linalg.norm(r_sc_m + d_down_m, axis=1) + np.linalg.norm(r_sc_m + d_up_m, axis=1))
+
+
+def sensor_matrix(acc_cfg) -> np.ndarray:
+    """I + Sigma (scale) + Lambda (misalignment, skew) + Omega (non-orthogonality, symmetric)."""
+    sx, sy, sz = acc_cfg.scale_factor
+    mx, my, mz = acc_cfg.misalignment_rad
+    ox, oy, oz = acc_cfg.nonorthogonality_rad  # yz, xz, xy couplings
+    lam = np.array([[0.0, -mz, my], [mz, 0.0, -mx], [-my, mx, 0.0]])
+    omg = np.array([[0.0, oz, oy], [oz, 0.0, ox], [oy, ox, 0.0]])
+    return np.eye(3) + np.diag([sx, sy, sz]) + lam + omg
+
+
+# ------------------------------------------------------------ schedule --
+@dataclass(frozen=True)
+class Pass:
+    number: int  # 1-based, in time order
+    station: str
+    start_s: float
+    end_s: float
+
+
+def plan_passes(eph, earth_windows, stations, mask_deg: float) -> list[Pass]:
+    """One pass per HGA Earth-pointing window, from the station with the highest mean elevation."""
+    mask = math.radians(mask_deg)
+    passes = []
+    for w in earth_windows:
+        t = np.linspace(w.start_s, w.end_s, 61)
+        best = max(stations, key=lambda s: float(np.mean(eph.elevation_rad(s, t))))
+        up = eph.elevation_rad(best, t) > mask
+        if not up.any():
+            continue
+        passes.append(Pass(len(passes) + 1, best, w.start_s, w.end_s))
+    return passes
+
+
+# -------------------------------------------------------- observations --
+@dataclass
+class Observations:
+    """Time-tagged observations: DSN records and accelerometer samples (SI units, TDB seconds)."""
+
+    kind: np.ndarray  # RANGE or DOPPLER
+    station: np.ndarray  # station names (object array)
+    et_s: np.ndarray  # receive time; for Doppler the end of the count interval
+    value: np.ndarray  # range m (one-way equivalent) or range rate m/s
+    sigma: np.ndarray
+    pass_number: np.ndarray
+    dv_et_s: np.ndarray  # start of each accelerometer sample
+    dv_sc_mps: np.ndarray  # (M, 3)
+    dv_sigma_mps: float | None
+    doppler_count_s: float = 60.0
+    dv_sample_s: float = 60.0
+    passes: list[Pass] = field(default_factory=list)
+
+    def select(self, types=("range", "doppler", "accelerometer"), drop_passes=()) -> "Observations":
+        keep = np.zeros(len(self.kind), dtype=bool)
+        if "range" in types:
+            keep |= self.kind == RANGE
+        if "doppler" in types:
+            keep |= self.kind == DOPPLER
+        keep &= ~np.isin(self.pass_number, list(drop_passes))
+        acc = "accelerometer" in types and self.dv_sigma_mps is not None
+        return Observations(self.kind[keep], self.station[keep], self.et_s[keep], self.value[keep], self.sigma[keep],
+                            self.pass_number[keep], self.dv_et_s if acc else self.dv_et_s[:0],
+                            self.dv_sc_mps if acc else self.dv_sc_mps[:0], self.dv_sigma_mps if acc else None,
+                            self.doppler_count_s, self.dv_sample_s, [p for p in self.passes if p.number not in drop_passes])
+
+    def counts(self) -> dict:
+        out = {"range": {}, "doppler": {}, "accelerometer": int(len(self.dv_et_s))}
+        for k, name in ((RANGE, "range"), (DOPPLER, "doppler")):
+            sel = self.kind == k
+            for st in sorted(set(self.station[sel])):
+                out[name][st] = int(np.sum(self.station[sel] == st))
+        return out
+
+
+def simulate(problem, run, eph, truth, passes: list[Pass], seed: int, et_grid) -> Observations:
+    """Noise-bearing DSN and accelerometer observations along a truth.
+
+    et_grid(start, end, step) gives measurement epochs that are whole UTC
+    seconds (so TDM files reproduce them exactly). Noise is drawn for the full
+    schedule from per-type streams of ``seed``: dropping passes or changing a
+    sigma leaves every other realization unchanged.
+    """
+    trk = problem.tracking
+    kinds, stations, ets, values, sigmas, pnums = [], [], [], [], [], []
+    g_rng, g_dop = noise_generator(seed, "range"), noise_generator(seed, "doppler")
+    for p in passes:
+        t = et_grid(p.start_s + trk.doppler_count_s, p.end_s, trk.cadence_s)
+        t = t[eph.elevation_rad(p.station, t) > math.radians(trk.elevation_mask_deg)]
+        lt_end = solve_light_time(eph, p.station, t, truth.position_rel_for(eph))
+        lt_start = solve_light_time(eph, p.station, t - trk.doppler_count_s, truth.position_rel_for(eph))
+        rng_true = lt_end.range_m
+        dop_true = (lt_end.range_m - lt_start.range_m) / trk.doppler_count_s
+        n = len(t)
+        kinds += [np.full(n, RANGE), np.full(n, DOPPLER)]
+        stations += [np.full(n, p.station, dtype=object)] * 2
+        ets += [t, t]
+        values += [rng_true + trk.range_sigma_m * g_rng.standard_normal(n), dop_true + trk.doppler_sigma_mps * g_dop.standard_normal(n)]
+        sigmas += [np.full(n, trk.range_sigma_m), np.full(n, trk.doppler_sigma_mps)]
+        pnums += [np.full(n, p.number)] * 2
+    acc = problem.accelerometer
+    t0, t1 = truth.et_s[0], truth.et_s[-1]
+    dv_t = et_grid(t0, t1 - acc.sample_s, acc.sample_s)
+    dv = simulate_delta_v(truth, dv_t, acc, run.accelerometer_sigma_mps2, noise_generator(seed, "accelerometer"))
+    order = np.lexsort((np.concatenate(kinds), np.concatenate(ets))) if kinds else np.array([], dtype=int)
+    cat = (lambda xs, dt=float: np.concatenate(xs)[order] if xs else np.array([], dtype=dt))
+    return Observations(cat(kinds, int), cat(stations, object), cat(ets), cat(values), cat(sigmas), cat(pnums, int),
+                        dv_t, dv, run.accelerometer_sigma_mps2, trk.doppler_count_s, acc.sample_s, list(passes))
+
+
+def simulate_delta_v(truth, dv_et_s, acc_cfg, sigma_mps2, gen: np.random.Generator) -> np.ndarray:
+    """Eq. (3): midpoint sum over substeps of M (a_ng + b + v) dt, spacecraft frame.
+
+    Noise is drawn as standard normals even when sigma is None, so that the
+    stream stays aligned across configurations with and without the sensor.
+    """
+    n_sub = acc_cfg.substeps
+    dt = acc_cfg.sample_s / n_sub
+    t_sub = (dv_et_s[:, None] + (np.arange(n_sub)[None, :] + 0.5) * dt).ravel()
+    a_ng = sum(truth.ng_sc(t_sub, body_light_stride=n_sub).values()).reshape(len(dv_et_s), n_sub, 3)
+    z = gen.standard_normal((len(dv_et_s), n_sub, 3))
+    sigma_sub = (sigma_mps2 or 0.0) * math.sqrt(n_sub)  # per-substep sigma whose sample mean has sigma
+    m = sensor_matrix(acc_cfg)
+    meas = a_ng + np.asarray(acc_cfg.bias_mps2) + sigma_sub * z
+    return np.einsum("ij,nkj->ni", m, meas) * dt
+
+
+def noise_free_delta_v(truth, dv_et_s, acc_cfg) -> np.ndarray:
+    """The ideal sensor's delta-V over each sample (same quadrature, no errors)."""
+    n_sub = acc_cfg.substeps
+    dt = acc_cfg.sample_s / n_sub
+    t_sub = (dv_et_s[:, None] + (np.arange(n_sub)[None, :] + 0.5) * dt).ravel()
+    return sum(truth.ng_sc(t_sub, body_light_stride=n_sub).values()).reshape(len(dv_et_s), n_sub, 3).sum(axis=1) * dt

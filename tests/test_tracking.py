@@ -1,0 +1,184 @@
+"""Measurements: light time against SPICE, Doppler definition, noise statistics, schedules, TDM files."""
+
+import math
+
+import numpy as np
+import pytest
+import spiceypy as sp
+from scipy import stats
+
+from slinav_opt import ephemeris, scenario, tdm, tracking, truth
+from slinav_opt.config import Run
+from conftest import PROBLEM_A
+
+
+@pytest.fixture(scope="module")
+def scen_a(problem_a, truth_a_14h):
+    run = Run(problem=str(PROBLEM_A), seed=5, arc_duration_h=14.0, accelerometer_sigma_mps2=1e-9)
+    return scenario.build(problem_a, run, truth_world=truth_a_14h)
+
+
+def test_downlink_light_time_matches_spice_cn(scen_a, problem_a, tmp_path):
+    tr = scen_a.truth
+    truth.write_kernels(tr, tmp_path / "t.bsp", tmp_path / "t.bc", tmp_path / "t.tsc")
+    ephemeris.load_kernels([tmp_path / "t.bsp"])
+    p = scen_a.passes[0]
+    st = next(s for s in problem_a.stations if s.name == p.station)
+    t = np.linspace(p.start_s, p.end_s, 7)
+    lt = tracking.solve_light_time(scen_a.eph, p.station, t, tr.position_rel_for(scen_a.eph))
+    worst = 0.0
+    for ti, down in zip(t, lt.downlink_s):
+        _, lt_spice = sp.spkcpo("-64", ti, "J2000", "OBSERVER", "CN", np.array(st.itrf93_m) / 1e3, "EARTH", "ITRF93")
+        worst = max(worst, abs(down - lt_spice))
+    print(f"max |downlink - SPICE CN| = {worst * 1e9:.2f} ns")
+    assert worst < 1e-6
+
+
+def test_two_way_range_is_consistent_with_light_times(scen_a):
+    p = scen_a.passes[0]
+    t = np.array([p.start_s + 3600.0])
+    lt = tracking.solve_light_time(scen_a.eph, p.station, t, scen_a.truth.position_rel_for(scen_a.eph))
+    c = 299792458.0
+    assert abs(lt.range_m[0] - 0.5 * c * (lt.downlink_s[0] + lt.uplink_s[0])) < 1e-3  # rounding of 292 s and 8.8e10 m
+    # ~0.58 AU; the legs differ by the station's barycentric motion (~30 km/s) over the round trip
+    assert 280 < lt.downlink_s[0] < 300 and abs(lt.uplink_s[0] - lt.downlink_s[0]) < 30e3 * 600 / c
+
+
+def test_doppler_is_the_range_difference_over_the_count(scen_a, problem_a):
+    """Noise-free Doppler = range change over the count / count time, and that is the mean range rate."""
+    p = scen_a.passes[0]
+    pos = scen_a.truth.position_rel_for(scen_a.eph)
+    t = np.arange(p.start_s + 600, p.start_s + 1200, 60.0)
+    end = tracking.solve_light_time(scen_a.eph, p.station, t, pos)
+    start = tracking.solve_light_time(scen_a.eph, p.station, t - 60.0, pos)
+    dop = (end.range_m - start.range_m) / 60.0
+    # Simpson's rule on the range rate across the count (derivatives by +-1 s differences)
+    def rate(tc):
+        a = tracking.solve_light_time(scen_a.eph, p.station, tc + 1.0, pos).range_m
+        b = tracking.solve_light_time(scen_a.eph, p.station, tc - 1.0, pos).range_m
+        return (a - b) / 2.0
+    simpson = (rate(t - 60.0) + 4 * rate(t - 30.0) + rate(t)) / 6.0
+    err = np.abs(dop - simpson).max()
+    print(f"max |Doppler - mean range rate| = {err * 1e3:.2e} mm/s")
+    # double precision on a 8.7e10 m range is 1.5e-5 m: 1e-5 m/s over 1 s differences
+    assert err < 2e-5
+
+
+def _chi2_ok(resid, sigma):
+    z = resid / sigma
+    k = z.size
+    chi2 = float(np.sum(z**2))
+    lo, hi = stats.chi2.ppf([0.005, 0.995], k)
+    return lo < chi2 < hi, chi2 / k
+
+
+def test_noise_passes_chi_square(scen_a, problem_a):
+    obs = scen_a.observations
+    for kind, sigma in ((tracking.RANGE, problem_a.tracking.range_sigma_m), (tracking.DOPPLER, problem_a.tracking.doppler_sigma_mps)):
+        sel = obs.kind == kind
+        ideal = []
+        for st in set(obs.station[sel]):
+            m = sel & (obs.station == st)
+            end = tracking.solve_light_time(scen_a.eph, st, obs.et_s[m], scen_a.truth.position_rel_for(scen_a.eph))
+            if kind == tracking.RANGE:
+                ideal.append((m, end.range_m))
+            else:
+                start = tracking.solve_light_time(scen_a.eph, st, obs.et_s[m] - obs.doppler_count_s, scen_a.truth.position_rel_for(scen_a.eph))
+                ideal.append((m, (end.range_m - start.range_m) / obs.doppler_count_s))
+        resid = np.concatenate([obs.value[m] - v for m, v in ideal])
+        ok, ratio = _chi2_ok(resid, sigma)
+        assert ok, (kind, ratio)
+    dv0 = tracking.noise_free_delta_v(scen_a.truth, obs.dv_et_s, problem_a.accelerometer)
+    ok, ratio = _chi2_ok(obs.dv_sc_mps - dv0, obs.dv_sigma_mps * obs.dv_sample_s)
+    assert ok, ratio
+
+
+def test_same_seed_same_noise_across_configurations(problem_a, truth_a_14h, scen_a):
+    other = scenario.build(problem_a, Run(problem=str(PROBLEM_A), seed=5, arc_duration_h=14.0, accelerometer_sigma_mps2=1e-10),
+                           truth_world=truth_a_14h)
+    assert np.array_equal(other.observations.value, scen_a.observations.value)
+    dv0 = tracking.noise_free_delta_v(truth_a_14h, scen_a.observations.dv_et_s, problem_a.accelerometer)
+    assert np.allclose((other.observations.dv_sc_mps - dv0) * 10, scen_a.observations.dv_sc_mps - dv0, rtol=1e-6, atol=1e-18)
+    seed6 = scenario.build(problem_a, Run(problem=str(PROBLEM_A), seed=6, arc_duration_h=14.0), truth_world=truth_a_14h)
+    assert not np.array_equal(seed6.observations.value, scen_a.observations.value)
+
+
+def test_orbit_a_full_and_reduced_schedules(problem_a):
+    from slinav_opt.attitude import AttitudeSchedule
+
+    et0, et1 = scenario.arc_bounds(problem_a)
+    eph = ephemeris.build_arc_ephemeris(problem_a, et0, et1)
+    sched = AttitudeSchedule.from_config(problem_a.attitude, et0, et1)
+    passes = tracking.plan_passes(eph, sched.earth_windows, [s.name for s in problem_a.stations], 10.0)
+    assert len(passes) == 4
+    for p in passes:
+        assert abs((p.end_s - p.start_s) / 3600 - 5.0) < 0.01
+        t = ephemeris.utc_second_grid(p.start_s + 60, p.end_s, 60.0)
+        assert 280 <= len(t) <= 310  # ~300 range + ~300 Doppler per pass
+        assert np.all(np.degrees(eph.elevation_rad(p.station, t)) > 10.0)
+    assert problem_a.tracking.reduced_drop_passes == (3,)
+
+
+def test_reduced_dsn_drops_exactly_one_pass(scen_a, problem_a):
+    full = scen_a.observations.select(("range", "doppler"))
+    red = scen_a.observations.select(("range", "doppler"), (1,))
+    assert len(red.passes) == len(full.passes) - 1
+    assert set(red.pass_number) == set(full.pass_number) - {1}
+
+
+def test_tdm_round_trip_is_bit_exact(scen_a, problem_a, tmp_path):
+    path = tmp_path / "obs.tdm"
+    path.write_text(tdm.format_tdm(scen_a.used))
+    back = tdm.read_tdm(path, [s.name for s in problem_a.stations], 3.0, 1e-4)
+    u = scen_a.used
+    assert np.array_equal(back.et_s, u.et_s) and np.array_equal(back.value, u.value) and np.array_equal(back.kind, u.kind)
+    assert list(back.station) == list(u.station)
+    assert np.array_equal(back.dv_et_s, u.dv_et_s) and np.array_equal(back.dv_sc_mps, u.dv_sc_mps)
+    assert back.dv_sigma_mps == u.dv_sigma_mps
+
+
+@pytest.mark.parametrize("edit, reason", [
+    (lambda ls: _swap_first_two_data(ls), "increase strictly"),
+    (lambda ls: _duplicate_first_data(ls), "increase strictly"),
+    (lambda ls: [l.replace("PARTICIPANT_1 = DSS-", "PARTICIPANT_1 = DSS-9") for l in ls], "unknown station"),
+    (lambda ls: _set_first_value(ls, "nan"), "finite"),
+    (lambda ls: _set_first_value(ls, "inf"), "finite"),
+    (lambda ls: [l.replace("RANGE_UNITS = km", "RANGE_UNITS = RU") for l in ls], "RANGE_UNITS"),
+    (lambda ls: [l for l in ls if l != "DATA_STOP"][:-3], "ends inside"),
+])
+def test_malformed_tdm_is_rejected_with_line(scen_a, problem_a, tmp_path, edit, reason):
+    lines = tdm.format_tdm(scen_a.used).splitlines()
+    path = tmp_path / "bad.tdm"
+    path.write_text("\n".join(edit(lines)))
+    with pytest.raises(tdm.TdmError, match=reason) as err:
+        tdm.read_tdm(path, [s.name for s in problem_a.stations], 3.0, 1e-4)
+    assert str(path) in str(err.value)
+
+
+def _data_idx(ls):
+    return [i for i, l in enumerate(ls) if l.startswith("RANGE =")]
+
+
+def _swap_first_two_data(ls):
+    ls = list(ls)
+    i, j = _data_idx(ls)[:2]
+    ls[i], ls[j] = ls[j], ls[i]
+    return ls
+
+
+def _duplicate_first_data(ls):
+    ls = list(ls)
+    i = _data_idx(ls)[0]
+    return ls[: i + 1] + [ls[i]] + ls[i + 1 :]
+
+
+def _set_first_value(ls, value):
+    ls = list(ls)
+    i = _data_idx(ls)[0]
+    key, rest = ls[i].split("=", 1)
+    ls[i] = f"{key}= {rest.split()[0]} {value}"
+    return ls
+
+
+def test_asd_mapping():
+    assert math.isclose(tracking.asd_from_sigma(1e-9, 60.0), 7.745966692e-9, rel_tol=1e-9)
