@@ -60,6 +60,7 @@ tracking:
   range_sigma_m: 3.0
   doppler_sigma_mps: 1.0e-4
   reduced_drop_passes: [3]      # the study's reduced-DSN case for Orbit A
+  score_from_pass: 3            # the study scores Orbit A from the start of the 3rd pass
 accelerometer:
   sample_s: 60.0
   substeps: 10                  # quadrature of the true delta-V every 6 s

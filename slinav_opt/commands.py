@@ -129,3 +129,88 @@ def _cmd_simulate(args) -> int:
 
 COMMANDS["simulate"] = ("simulate DSN range/Doppler and accelerometer delta-V along the truth; TDM + truth kernels",
                         _args_simulate, _cmd_simulate)
+
+
+# ------------------------------------------------------------------- run --
+def _args_run(p):
+    p.add_argument("config", help="run configuration, e.g. configs/orbit_a_batch.yaml")
+    p.add_argument("--out", default="out/run", help="output folder")
+    p.add_argument("--hours", type=float, default=None, help="only the first HOURS of the arc")
+    p.add_argument("--seed", type=int, default=None, help="Monte Carlo profile seed (overrides the config's)")
+
+
+def solve(prob, run, estimator: str):
+    """Run one estimator on an OD problem."""
+    from . import batch, kalman
+
+    if estimator == "batch":
+        return batch.estimate(prob, run.batch, progress)
+    return kalman.estimate(prob, smoother=estimator == "ckf+smoother", edit_sigma=run.ckf.edit_sigma,
+                           extended=run.ckf.extended, progress=progress)
+
+
+def summarize(est, sc) -> dict:
+    from . import metrics
+
+    s = metrics.score(est, sc.truth, sc.used.passes, sc.problem.tracking.score_from_pass)
+    return {
+        "estimator": est.estimator, "converged": bool(est.converged), "iterations": int(est.iterations),
+        "solve_time_s": float(est.solve_time_s), "timings": est.timings, "message": est.message,
+        "rms_rtn_m": s["rms_rtn_m"], "nees_mean": s["nees_mean"], "within_3sigma_fraction": s["within_3sigma_fraction"],
+        "residual_rms_sigma": est.residual_rms_sigma(), "params": est.params,
+    }, s
+
+
+def _cmd_run(args) -> int:
+    from . import odproblem, scenario
+    from .config import load_run
+
+    run, problem = load_run(args.config)
+    upd = {k: v for k, v in (("arc_duration_h", args.hours), ("seed", args.seed)) if v is not None}
+    run = run.model_copy(update=upd) if upd else run
+    sc = scenario.build(problem, run, progress)
+    prob = odproblem.build(sc, progress)
+    est = solve(prob, run, run.estimator)
+    out = Path(args.out)
+    summary, score = summarize(est, sc)
+    summary.update({"problem": problem.name, "config": str(args.config), "seed": run.seed, "dsn": run.dsn,
+                    "measurements": list(run.measurements), "counts": sc.used.counts()})
+    write_scenario_files(out, sc)
+    report.write_npz(out / "estimate.npz", et_s=est.et_s, x=est.x, cov_x=est.cov_x, w_sc_mps2=est.w_sc_mps2,
+                     err_rtn_m=score["err_rtn_m"], sigma_rtn_m=score["sigma_rtn_m"])
+    report.plot_residuals(out / "residuals.png", est, sc.et_start_s)
+    report.plot_errors_rtn(out / "errors_rtn.png", [(est.estimator, est, score)], sc)
+    report.write_json(out / "summary.json", summary)
+    print(report.format_run_summary(summary))
+    print(f"wrote {out}/summary.json, estimate.npz, residuals.png, errors_rtn.png, observations.tdm, truth kernels")
+    return 0 if est.converged else 1
+
+
+COMMANDS["run"] = ("simulate (or read) observations and estimate the arc with the configured estimator", _args_run, _cmd_run)
+
+
+# --------------------------------------------------------------- compare --
+def _cmd_compare(args) -> int:
+    from . import odproblem, scenario
+    from .config import load_run
+
+    run, problem = load_run(args.config)
+    upd = {k: v for k, v in (("arc_duration_h", args.hours), ("seed", args.seed)) if v is not None}
+    run = run.model_copy(update=upd) if upd else run
+    sc = scenario.build(problem, run, progress)
+    prob = odproblem.build(sc, progress)
+    results, rows = {}, []
+    for name in ("batch", "ckf", "ckf+smoother"):
+        est = solve(prob, run, name)
+        summary, score = summarize(est, sc)
+        results[name] = summary
+        rows.append((name, est, score))
+    out = Path(args.out)
+    report.write_json(out / "summary.json", {"problem": problem.name, "seed": run.seed, "estimators": results})
+    report.write_text(out / "compare.md", report.format_compare(results))
+    report.plot_errors_rtn(out / "errors_rtn.png", rows, sc)
+    print(report.format_compare(results))
+    return 0 if all(r["converged"] for r in results.values()) else 1
+
+
+COMMANDS["compare"] = ("batch, CKF and CKF+smoother on identical observations: table and overlay plot", _args_run, _cmd_compare)

@@ -166,6 +166,9 @@ class Tracking(_Frozen):
     reduced_drop_passes: tuple[Annotated[int, Field(ge=1)], ...] = Field(
         (), description="1-based pass numbers removed in the reduced-DSN schedule"
     )
+    score_from_pass: Annotated[int, Field(ge=1)] = Field(
+        1, description="RMS errors are counted from the start of this pass (study: 3rd for Orbit A, 2nd for Orbit B)"
+    )
 
 
 class Accelerometer(_Frozen):

@@ -57,3 +57,24 @@ def rtn_sigmas(cov_pos_eme, r_true_m, v_true_mps) -> np.ndarray:
 def nees(err_eme, cov_eme) -> np.ndarray:
     """Normalized estimation error squared e^T P^-1 e per epoch."""
     return np.array([e @ np.linalg.solve(c, e) for e, c in zip(err_eme, cov_eme)])
+
+
+def score(est, truth, passes, score_from_pass: int) -> dict:
+    """RTN errors against the truth, RMS over the study's window, NEES of position."""
+    r_true = truth.position(est.et_s)
+    v_true = truth.velocity(est.et_s)
+    err_rtn = rtn_errors(est.x[:, :3], r_true, v_true)
+    sig_rtn = rtn_sigmas(est.cov_x[:, :3, :3], r_true, v_true)
+    start = next((p.start_s for p in passes if p.number >= score_from_pass), est.et_s[0])
+    window = est.et_s >= start
+    if not window.any():
+        window = np.ones(len(est.et_s), dtype=bool)
+    n = nees(est.x[:, :3] - r_true, est.cov_x[:, :3, :3])
+    inside3 = np.abs(err_rtn) <= 3 * sig_rtn
+    return {
+        "err_rtn_m": err_rtn, "sigma_rtn_m": sig_rtn, "window": window, "nees": n,
+        "rms_rtn_m": [float(x) for x in np.sqrt(np.mean(err_rtn[window] ** 2, axis=0))],
+        "nees_mean": float(np.mean(n)),
+        "within_3sigma_fraction": float(np.mean(inside3)),
+        "score_from_utc_et_s": float(start),
+    }

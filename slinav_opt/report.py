@@ -170,3 +170,60 @@ def plot_measurements(path, sc):
     axes[2].set_xlabel("hours from arc start")
     axes[0].set_title("simulated observations")
     return save_figure(fig, path)
+
+
+def plot_residuals(path, est, et0):
+    names = list(est.residuals)
+    fig, axes = figure(len(names) or 1, 1, figsize=(9, 2.4 * max(1, len(names))), sharex=True, squeeze=False)
+    for ax, name in zip(axes[:, 0], names):
+        r = est.residuals[name]
+        t = (r["et_s"] - et0) / 3600
+        z = r["normalized"]
+        for c in range(z.shape[1]):
+            ax.plot(t[r["active"]], z[r["active"], c], ".", ms=1.5, label=None if z.shape[1] == 1 else "XYZ"[c])
+        ax.set_ylabel(f"{name}\n[sigma]")
+        ax.grid(True, alpha=0.3)
+        if z.shape[1] > 1:
+            ax.legend(fontsize=7)
+    axes[-1, 0].set_xlabel("hours from arc start")
+    axes[0, 0].set_title(f"{est.estimator}: post-fit residuals / sigma")
+    return save_figure(fig, path)
+
+
+def plot_errors_rtn(path, rows, sc):
+    fig, axes = figure(3, 1, figsize=(9, 7.5), sharex=True)
+    t0 = sc.et_start_s
+    for (name, est, score), colour in zip(rows, ("tab:blue", "tab:orange", "tab:green", "tab:red")):
+        t = (est.et_s - t0) / 3600
+        for i, ax in enumerate(axes):
+            ax.plot(t, score["err_rtn_m"][:, i], color=colour, lw=0.9, label=f"{name} error")
+            ax.plot(t, score["sigma_rtn_m"][:, i], color=colour, lw=0.6, ls="--", label=f"{name} 1-sigma")
+            ax.plot(t, -score["sigma_rtn_m"][:, i], color=colour, lw=0.6, ls="--")
+    for i, ax in enumerate(axes):
+        for p in sc.used.passes:
+            ax.axvspan((p.start_s - t0) / 3600, (p.end_s - t0) / 3600, color="tab:green", alpha=0.08, lw=0)
+        ax.set_ylabel(f"{'RTN'[i]} [m]")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=2)
+    axes[0].set_title(f"{sc.problem.name}: position error and 1-sigma, RTN (DSN passes shaded)")
+    axes[-1].set_xlabel("hours from arc start")
+    return save_figure(fig, path)
+
+
+def format_run_summary(s: dict) -> str:
+    r = s["rms_rtn_m"]
+    res = ", ".join(f"{k} {v:.2f}" for k, v in s["residual_rms_sigma"].items() if v is not None)
+    return (f"{s['estimator']}: converged {s['converged']} after {s['iterations']} iterations in {s['solve_time_s']:.1f} s\n"
+            f"  RMS position error R/T/N = {r[0]:.2f} / {r[1]:.2f} / {r[2]:.2f} m, NEES mean {s['nees_mean']:.2f}\n"
+            f"  residual RMS [sigma]: {res}")
+
+
+def format_compare(results: dict) -> str:
+    lines = ["| estimator | converged | R [m] | T [m] | N [m] | NEES mean | time [s] | residual RMS [sigma] |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name, s in results.items():
+        r = s["rms_rtn_m"]
+        res = ", ".join(f"{k} {v:.2f}" for k, v in s["residual_rms_sigma"].items() if v is not None)
+        lines.append(f"| {name} | {s['converged']} | {r[0]:.2f} | {r[1]:.2f} | {r[2]:.2f} | {s['nees_mean']:.2f} | "
+                     f"{s['solve_time_s']:.2f} | {res} |")
+    return "\n".join(lines) + "\n"

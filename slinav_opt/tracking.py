@@ -48,6 +48,23 @@ def two_way_range_m(r_sc_m, d_down_m, d_up_m):
     return 0.5 * (al.norm(r_sc_m + d_down_m) + al.norm(r_sc_m + d_up_m))
 
 
+def _norm_difference(a_end, delta):
+    """|a_end| - |a_end - delta| without cancellation: delta.(2 a_end - delta) / (|a_end| + |a_end - delta|)."""
+    return al.dot(delta, 2.0 * a_end - delta) / (al.norm(a_end) + al.norm(a_end - delta))
+
+
+def range_difference_m(r_end_m, r_start_m, d_down_end_m, d_up_end_m, dd_down_m, dd_up_m):
+    """Two-way range at the end of a count minus at its start, free of the cancellation of two 1e11 m ranges.
+
+    dd_* = d_*(end) - d_*(start), the change of the light-time geometry vectors
+    over the count (formed once, in double, from the two solutions). Differencing
+    two ranges of 1e11 m directly leaves 1.5e-5 m of rounding, 2.5e-7 m/s over
+    60 s, which moves with the state and stalls an optimizer.
+    """
+    dr = r_end_m - r_start_m
+    return 0.5 * (_norm_difference(r_end_m + d_down_end_m, dr + dd_down_m) + _norm_difference(r_end_m + d_up_end_m, dr + dd_up_m))
+
+
 def taylor_position(r_m, v_mps, a_mps2, dt_s):
     """Position dt_s after a node from its state and acceleration (|dt| <= half a node step)."""
     return r_m + dt_s * v_mps + 0.5 * dt_s * dt_s * a_mps2
@@ -118,6 +135,15 @@ def solve_light_time(eph, station: str, et_receive_s, sc_position_rel, tol_s: fl
 def two_way_range_np(r_sc_m, d_down_m, d_up_m):
     """Batched numpy form of two_way_range_m over rows."""
     return 0.5 * (np.linalg.norm(r_sc_m + d_down_m, axis=1) + np.linalg.norm(r_sc_m + d_up_m, axis=1))
+
+
+def doppler_from_light_times(lt_end: LightTime, lt_start: LightTime, sc_position_rel, count_s: float):
+    """Noise-free Doppler (m/s) from the two light-time solutions of a count."""
+    r_e, r_s = sc_position_rel(lt_end.x_bounce_s), sc_position_rel(lt_start.x_bounce_s)
+    diff = np.array([range_difference_m(r_e[i], r_s[i], lt_end.d_down_m[i], lt_end.d_up_m[i],
+                                        lt_end.d_down_m[i] - lt_start.d_down_m[i], lt_end.d_up_m[i] - lt_start.d_up_m[i])
+                     for i in range(len(r_e))])
+    return diff / count_s
 
 
 def sensor_matrix(acc_cfg) -> np.ndarray:
@@ -210,7 +236,7 @@ def simulate(problem, run, eph, truth, passes: list[Pass], seed: int, et_grid) -
         lt_end = solve_light_time(eph, p.station, t, truth.position_rel_for(eph))
         lt_start = solve_light_time(eph, p.station, t - trk.doppler_count_s, truth.position_rel_for(eph))
         rng_true = lt_end.range_m
-        dop_true = (lt_end.range_m - lt_start.range_m) / trk.doppler_count_s
+        dop_true = doppler_from_light_times(lt_end, lt_start, truth.position_rel_for(eph), trk.doppler_count_s)
         n = len(t)
         kinds += [np.full(n, RANGE), np.full(n, DOPPLER)]
         stations += [np.full(n, p.station, dtype=object)] * 2
@@ -251,3 +277,60 @@ def noise_free_delta_v(truth, dv_et_s, acc_cfg) -> np.ndarray:
     dt = acc_cfg.sample_s / n_sub
     t_sub = (dv_et_s[:, None] + (np.arange(n_sub)[None, :] + 0.5) * dt).ravel()
     return sum(truth.ng_sc(t_sub, body_light_stride=n_sub).values()).reshape(len(dv_et_s), n_sub, 3).sum(axis=1) * dt
+
+
+# ------------------------------------------- computed measurements (CasADi) --
+def _node_position(x, gravity, gm, w_rad, sun, tau):
+    a_gm, a_sh, a_sun = gravity(x[:3], w_rad, sun, gm)
+    return taylor_position(x[:3], x[3:6], a_gm + a_sh + a_sun, tau)
+
+
+def range_function(gravity):
+    """Computed range minus the reference range, from the node state nearest the bounce time.
+
+    menv = [tau_s, d_down (3), d_up (3), r_ref_bounce (3), w_rad, sun_eme_m (3)]: tau is
+    the bounce time minus the node time; the position there follows from the node
+    state and its gravity by a second-order Taylor step (|tau| <= 30 s: < 1e-5 m).
+    The output is range(x) - range(r_ref) formed without cancellation, so that the
+    observed-minus-computed of a 1e11 m range carries no rounding that moves with x.
+    """
+    import casadi as ca
+
+    x, gm, menv = ca.SX.sym("x", 6), ca.SX.sym("gm_m3ps2"), ca.SX.sym("menv", 14)
+    r = _node_position(x, gravity, gm, menv[10], menv[11:14], menv[0])
+    delta = r - menv[7:10]
+    out = 0.5 * (_norm_difference(r + menv[1:4], delta) + _norm_difference(r + menv[4:7], delta))
+    f = ca.Function("range_minus_ref_m", [x, gm, menv], [out])
+    assert not f.has_free()
+    return f
+
+
+def doppler_function(gravity):
+    """Computed Doppler: range change over the count / count time, both ends from one node.
+
+    menv = [tau_end, d_down_end (3), d_up_end (3), tau_start, dd_down (3), dd_up (3), w_rad, sun (3), count_s]
+    with dd = d(end) - d(start) (see range_difference_m).
+    """
+    import casadi as ca
+
+    x, gm, menv = ca.SX.sym("x", 6), ca.SX.sym("gm_m3ps2"), ca.SX.sym("menv", 19)
+    w_rad, sun = menv[14], menv[15:18]
+    r_e = _node_position(x, gravity, gm, w_rad, sun, menv[0])
+    r_s = _node_position(x, gravity, gm, w_rad, sun, menv[7])
+    diff = range_difference_m(r_e, r_s, menv[1:4], menv[4:7], menv[8:11], menv[11:14])
+    f = ca.Function("doppler_mps", [x, gm, menv], [diff / menv[18]])
+    assert not f.has_free()
+    return f
+
+
+def delta_v_function():
+    """Computed delta-V over one sample: (ng_scale * modelled mean NG + stochastic + bias) * T, spacecraft frame.
+
+    menv = [modelled mean NG over the sample (3), sample_s].
+    """
+    import casadi as ca
+
+    w, k_ng, bias, menv = ca.SX.sym("w_sc", 3), ca.SX.sym("ng_scale"), ca.SX.sym("bias", 3), ca.SX.sym("menv", 4)
+    f = ca.Function("delta_v_mps", [w, k_ng, bias, menv], [(k_ng * menv[:3] + w + bias) * menv[3]])
+    assert not f.has_free()
+    return f

@@ -1,0 +1,161 @@
+"""The batch estimator: multiple-shooting nonlinear least squares over the arc, solved by IPOPT.
+
+Decision variables, interleaved per interval so the KKT matrix is banded
+(the only place this layout is defined):
+
+    Z = [zeta_0, omega_0, zeta_1, omega_1, ..., zeta_{N-1}, omega_{N-1}, zeta_N, pi]
+
+    x_k = x_ref_k + sigma0 * zeta_k      node state (m, m/s), scaled by the a priori sigmas
+    w_k = sigma_w * omega_k              stochastic acceleration of interval k (spacecraft frame)
+    p   = sigma_p * pi                   estimated global parameters (odproblem.PARAMS)
+
+Constraints: (x_{k+1} - step(x_k, w_k, p)) / sigma0 = 0. Cost: half the sum of
+squares of the whitened a priori, process-noise and measurement residuals.
+Gauss-Newton Hessian (J^T J of the residuals, default) or IPOPT's exact
+Hessian of the Lagrangian. Outlier editing (n-sigma between solves) and a
+Huber loss (iteratively reweighted) use per-row weights passed as NLP
+parameters, so the problem is built once.
+
+Covariances come from the linear-Gaussian chain (chain.py) linearized at the
+solution: its smoothed covariance is the Gauss-Newton inverse of this
+problem at each node, computed by a backward sweep in O(N).
+"""
+
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+
+from . import chain, odproblem
+from .estimate import Estimate, param_report, postfit_residuals
+
+
+class BatchError(RuntimeError):
+    pass
+
+
+def _layout(prob):
+    n = prob.n_intervals
+    ne = len(prob.estimated)
+    return n, ne, 9 * n + 6 + ne
+
+
+def build_nlp(prob: odproblem.ODProblem):
+    """Symbolic NLP: variables, residual vector r(Z; weights), constraints g(Z)."""
+    n, ne, nz = _layout(prob)
+    z = ca.MX.sym("Z", nz)
+    body = ca.reshape(z[: 9 * n], 9, n)
+    zeta = ca.horzcat(body[:6, :], z[9 * n : 9 * n + 6])
+    omega = body[6:9, :]
+    pi = z[9 * n + 6 :]
+    s0 = ca.DM(prob.sigma0)
+    X = ca.DM(prob.x_ref.T) + zeta * ca.repmat(s0, 1, n + 1)
+    W = omega * ca.repmat(ca.DM(prob.sigma_w), 1, n)
+    sel = np.zeros((5, ne))
+    for j, i in enumerate(prob.estimated):
+        sel[i, j] = 1.0
+    p_full = ca.mtimes(ca.DM(sel), pi * ca.DM(prob.param_sigma[list(prob.estimated)])) if ne else ca.DM.zeros(5)
+    step = prob.step_full().map(n, "serial")
+    g = (X[:, 1:] - step(X[:, :-1], W, ca.DM(prob.env.T), p_full)) / ca.repmat(s0, 1, n)
+    m_total = sum(b.obs.size for b in prob.blocks)
+    wts = ca.MX.sym("weights", m_total)
+    res = [(X[:, 0] - ca.DM(prob.x0_prior)) / s0, ca.vec(omega), pi]
+    off = 0
+    for blk in prob.blocks:
+        m, d = blk.obs.shape
+        idx = [int(i) for i in blk.index]
+        xi = X[:, idx] if blk.kind == "node" else ca.DM.zeros(6, m)
+        wi = W[:, [min(i, n - 1) for i in idx]] if blk.kind == "interval" else ca.DM.zeros(3, m)
+        h = blk.fn.map(m, "serial")(xi, wi, p_full, ca.DM(blk.menv.T))  # (d, m)
+        r = (ca.DM(blk.obs.T) - h) / ca.DM(blk.sigma.T)
+        res.append(ca.vec(r) * ca.sqrt(wts[off : off + m * d]))
+        off += m * d
+    r = ca.vertcat(*res)
+    return z, wts, r, ca.vec(g), X, W, p_full
+
+
+def estimate(prob: odproblem.ODProblem, settings, progress=None) -> Estimate:
+    """Solve the arc; raise nothing on non-convergence: the Estimate says converged=False and why."""
+    say = progress or (lambda m: None)
+    t0 = time.perf_counter()
+    z, wts, r, g, X, W, p_full = build_nlp(prob)
+    f = 0.5 * ca.sumsqr(r)
+    nlp = {"x": z, "p": wts, "f": f, "g": g}
+    opts = {"ipopt.print_level": settings.print_level, "print_time": False, "ipopt.sb": "yes",
+            "ipopt.tol": settings.tol, "ipopt.max_iter": settings.max_iter, "ipopt.linear_solver": settings.linear_solver,
+            "ipopt.acceptable_tol": max(settings.tol * 100, 1e-6), "ipopt.acceptable_iter": 3,
+            "ipopt.nlp_scaling_method": "none"}
+    if settings.hessian == "gauss-newton":
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.numel())
+        jr = ca.jacobian(r, z)
+        opts["hess_lag"] = ca.Function("nlp_hess_l", [z, wts, lam_f, lam_g], [ca.triu(lam_f * ca.mtimes(jr.T, jr))])
+    solver = ca.nlpsol("batch_od", "ipopt", nlp, opts)
+    evaluate = ca.Function("unpack", [z], [X, W, p_full])
+    build_s = time.perf_counter() - t0
+    say(f"NLP built in {build_s:.1f} s: {z.numel()} variables, {g.numel()} constraints, {r.numel()} residuals")
+
+    weights = np.ones(wts.numel())
+    z0 = np.zeros(z.numel())
+    ipopt_s, iters, status, ok = 0.0, 0, "", False
+    outer = 1 + (3 if settings.huber_sigma else 0) + (2 if settings.outlier_sigma else 0)
+    for rnd in range(outer):
+        t = time.perf_counter()
+        sol = solver(x0=z0, p=weights, lbg=0.0, ubg=0.0)
+        ipopt_s += time.perf_counter() - t
+        st = solver.stats()
+        iters += st["iter_count"]
+        status = st["return_status"]
+        ok = status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+        z0 = np.asarray(sol["x"]).ravel()
+        say(f"IPOPT round {rnd + 1}: {status} in {st['iter_count']} iterations, cost {float(sol['f']):.6g}")
+        if not ok:
+            break
+        new = _reweight(prob, z0, r, z, wts, weights, settings)
+        if new is None:
+            break
+        weights = new
+    Xs, Ws, ps = (np.asarray(a) for a in evaluate(z0))
+    x, w, p = Xs.T, Ws.T, ps.ravel()
+    _apply_edits(prob, weights)
+    t = time.perf_counter()
+    lin = odproblem.linearize(prob, x, w, p)
+    res = chain.run(lin, prob, smooth=True, consider=prob.considered)
+    cov = chain.consider_covariance(res, prob)
+    cov_s = time.perf_counter() - t
+    resid = postfit_residuals(prob, x, w, p)
+    est = list(prob.estimated)
+    total = time.perf_counter() - t0
+    timings = {"build_s": build_s, "ipopt_s": ipopt_s, "covariance_s": cov_s, "total_s": total,
+               "gn_consistency_m": float(np.abs(res.mean[:, :3]).max())}
+    return Estimate("batch", prob.et_nodes_s, x, cov[:, :6, :6], w, param_report(prob, p, cov[-1, 9:, 9:] if est else None),
+                    resid, ok, iters, total, timings, status)
+
+
+def _apply_edits(prob, weights):
+    off = 0
+    for blk in prob.blocks:
+        m, d = blk.obs.shape
+        wb = weights[off : off + m * d].reshape(d, m, order="F")  # ca.vec is column-major over (d, m)
+        blk.active = (wb > 0).all(axis=0)
+        off += m * d
+
+
+def _reweight(prob, z_sol, r, z, wts, weights, settings):
+    """Huber weights or n-sigma edits from the current solution's residuals; None when nothing changes."""
+    if not (settings.huber_sigma or settings.outlier_sigma):
+        return None
+    rf = ca.Function("r", [z, wts], [r])
+    n_prior = 6 + 3 * prob.n_intervals + len(prob.estimated)
+    full = np.asarray(rf(z_sol, np.ones(wts.numel()))).ravel()[n_prior:]
+    new = weights.copy()
+    if settings.outlier_sigma:
+        new[np.abs(full) > settings.outlier_sigma] = 0.0
+    if settings.huber_sigma:
+        a = np.abs(full)
+        hub = np.where(a <= settings.huber_sigma, 1.0, settings.huber_sigma / np.maximum(a, 1e-300))
+        new = np.where(new > 0, hub, 0.0)
+    if np.allclose(new, weights, rtol=1e-3, atol=1e-6):
+        return None
+    return new

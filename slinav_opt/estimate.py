@@ -1,0 +1,54 @@
+"""The result type shared by the batch and sequential estimators."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import odproblem
+
+
+@dataclass
+class Estimate:
+    estimator: str
+    et_s: np.ndarray  # node epochs (N+1,)
+    x: np.ndarray  # (N+1, 6) position and velocity about Bennu, EME2000
+    cov_x: np.ndarray  # (N+1, 6, 6)
+    w_sc_mps2: np.ndarray  # (N, 3) stochastic accelerations, spacecraft frame
+    params: dict  # name -> {"value", "sigma", "mode"}
+    residuals: dict  # type -> {"et_s", "normalized" (M, d), "sigma" (M, d), "active" (M,)}
+    converged: bool
+    iterations: int
+    solve_time_s: float
+    timings: dict = field(default_factory=dict)
+    message: str = ""
+    nis: np.ndarray | None = None
+
+    def residual_rms_sigma(self) -> dict:
+        out = {}
+        for k, r in self.residuals.items():
+            z = r["normalized"][r["active"]]
+            out[k] = float(np.sqrt(np.mean(z**2))) if z.size else None
+        return out
+
+
+def postfit_residuals(prob, x, w, p_full) -> dict:
+    """Whitened residuals (observed - computed) / sigma at an estimate, per measurement type."""
+    lin = odproblem.linearize(prob, x, w, p_full)
+    out = {}
+    for blk, (index, resid, *_rest, sigma, active) in zip(prob.blocks, lin.rows):
+        out[blk.name] = {"et_s": blk.et_s, "normalized": resid / sigma, "sigma": sigma, "active": active}
+    return out
+
+
+def param_report(prob, p_full, cov_p=None) -> dict:
+    out = {}
+    for i, name in enumerate(odproblem.PARAMS):
+        mode = "estimated" if i in prob.estimated else "considered" if i in prob.considered else "fixed"
+        sigma = prob.param_sigma[i] if mode == "considered" else None
+        if mode == "estimated" and cov_p is not None:
+            j = list(prob.estimated).index(i)
+            sigma = float(np.sqrt(cov_p[j, j]))
+        out[name] = {"value": float(p_full[i]), "sigma": sigma, "mode": mode}
+    return out

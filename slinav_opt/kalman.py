@@ -1,0 +1,55 @@
+"""The study's sequential estimator: a conventional Kalman filter with stochastic accelerations.
+
+Linearized about the a priori reference trajectory (CKF); state = position
+and velocity deviations in EME2000 plus three white stochastic accelerations
+in the spacecraft frame (a_{k+1} = w_k, the study's Eq. 4) plus any estimated
+parameters; state transition matrices from the CasADi Jacobians of the same
+RK4 step the batch uses. Measurement updates in Joseph form, one node at a
+time; optional n-sigma editing and an RTS smoother. ``extended`` re-linearizes
+about the previous pass's estimate (iterated) until the correction is small.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from . import chain, odproblem
+from .estimate import Estimate, param_report, postfit_residuals
+
+
+def estimate(prob: odproblem.ODProblem, smoother: bool = True, edit_sigma=None, extended: bool = False,
+             max_passes: int = 4, progress=None) -> Estimate:
+    t0 = time.perf_counter()
+    n_int = prob.n_intervals
+    x_lin, w_lin, p_lin = prob.x_ref.copy(), np.zeros((n_int, 3)), np.zeros(len(odproblem.PARAMS))
+    timings = {"linearize_s": 0.0, "filter_s": 0.0}
+    passes = 0
+    while True:
+        passes += 1
+        t = time.perf_counter()
+        lin = odproblem.linearize(prob, x_lin, w_lin, p_lin)
+        timings["linearize_s"] += time.perf_counter() - t
+        t = time.perf_counter()
+        res = chain.run(lin, prob, smooth=smoother, edit_sigma=edit_sigma, consider=prob.considered)
+        timings["filter_s"] += time.perf_counter() - t
+        x = lin.x + res.mean[:, :6]
+        w = lin.w + res.mean[:-1, 6:9]
+        p = lin.p.copy()
+        est = list(prob.estimated)
+        if est:
+            p[est] += res.mean[-1, 9:]
+        change = np.abs(res.mean[:, :3]).max()
+        if progress:
+            progress(f"{'CKF+smoother' if smoother else 'CKF'} pass {passes}: largest position correction {change:.3g} m")
+        if not extended or change < 1e-3 or passes >= max_passes:
+            break
+        x_lin, w_lin, p_lin = x, w, p
+    cov = chain.consider_covariance(res, prob)
+    name = "ckf+smoother" if smoother else "ckf"
+    cov_p = cov[-1, 9:, 9:] if prob.estimated else None
+    resid = postfit_residuals(prob, x, w, p)
+    elapsed = time.perf_counter() - t0
+    return Estimate(name, prob.et_nodes_s, x, cov[:, :6, :6], w, param_report(prob, p, cov_p), resid, True, passes,
+                    elapsed, timings, f"{res.rows_used} rows processed, {res.rows_edited} edited", res.nis)

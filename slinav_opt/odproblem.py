@@ -1,0 +1,259 @@
+"""The orbit-determination problem both estimators solve, in one place.
+
+Nodes every ``node_step_s``; between nodes the filter's dynamics (RK4 step
+of dynamics.py) with one stochastic acceleration per interval (spacecraft
+frame, white, sigma = process noise); measurements attached to the node
+nearest their bounce time (DSN) or to their interval (delta-V); a priori
+on the first state and on the global parameters.
+
+Global parameters, always the same five in this order (``PARAMS``):
+relative Gm error, non-gravitational (SRP) scale error, accelerometer bias
+x, y, z. Each is estimated, considered or fixed at zero per the run config.
+
+The state vector order used by every estimator (``chain.py``): node state
+[r_eme_m (3), v_eme_mps (3)], the interval's stochastic acceleration
+w_sc_mps2 (3), then the estimated parameters.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+from scipy.interpolate import CubicHermiteSpline
+
+from . import dynamics, ephemeris, models, tracking
+
+PARAMS = ("gm", "srp_scale", "accel_bias_x", "accel_bias_y", "accel_bias_z")
+
+
+@dataclass
+class MeasBlock:
+    name: str  # range | doppler | accelerometer
+    kind: str  # "node" or "interval"
+    index: np.ndarray  # node (or interval) each measurement belongs to
+    menv: np.ndarray  # (M, k) known inputs of the computed measurement
+    obs: np.ndarray  # (M, d)
+    sigma: np.ndarray  # (M, d): configured sigma x weight
+    et_s: np.ndarray  # (M,) time tags
+    fn: ca.Function  # h(x, w, p, menv) -> (d,)
+    active: np.ndarray | None = None  # (M,) False = edited out
+
+
+@dataclass
+class ODProblem:
+    et_nodes_s: np.ndarray
+    step_s: float
+    step: ca.Function  # (x, w_sc, env, gm, ng_scale) -> x_next
+    env: np.ndarray  # (N, width)
+    x_ref: np.ndarray  # (N + 1, 6) a priori reference trajectory
+    x0_prior: np.ndarray
+    sigma0: np.ndarray  # (6,)
+    sigma_w: np.ndarray  # (3,)
+    gm_nominal: float
+    param_sigma: np.ndarray  # (5,)
+    estimated: tuple[int, ...]  # indices into PARAMS
+    considered: tuple[int, ...]
+    blocks: list[MeasBlock]
+    info: dict = field(default_factory=dict)
+
+    @property
+    def n_intervals(self) -> int:
+        return len(self.et_nodes_s) - 1
+
+    def full_params(self, p_est: np.ndarray) -> np.ndarray:
+        p = np.zeros(len(PARAMS))
+        p[list(self.estimated)] = p_est
+        return p
+
+    def step_full(self) -> ca.Function:
+        """(x, w, env, p_full) -> x_next with Gm and NG scale from the parameter vector."""
+        x, w, env, p = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("env", self.env.shape[1]), ca.SX.sym("p", len(PARAMS))
+        out = self.step(x, w, env, self.gm_nominal * (1 + p[0]), 1 + p[1])
+        return ca.Function("step_p", [x, w, env, p], [out])
+
+
+def _uniform(fn_kind: str, fn: ca.Function, gm_nominal: float, menv_len: int) -> ca.Function:
+    x, w, p, menv = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("p", len(PARAMS)), ca.SX.sym("menv", menv_len)
+    if fn_kind == "accelerometer":
+        out = fn(w, 1 + p[1], p[2:5], menv)
+    else:
+        out = fn(x, gm_nominal * (1 + p[0]), menv)
+    f = ca.Function(f"h_{fn_kind}", [x, w, p, menv], [out])
+    assert not f.has_free()
+    return f
+
+
+def _param_setup(problem, run):
+    b = run.batch
+    sig = np.array([problem.filter.gm_relative_sigma, b.srp_scale_sigma] + [b.accel_bias_sigma_mps2] * 3)
+    def idx(names):
+        out = []
+        for n in names:
+            out += [0] if n == "gm" else [1] if n == "srp_scale" else [2, 3, 4]
+        return tuple(out)
+    est, con = idx(b.estimate), idx(b.consider)
+    if set(est) & set(con):
+        raise ValueError("a parameter cannot be both estimated and considered")
+    return sig, est, con
+
+
+def build(scen, progress=None) -> ODProblem:
+    """The OD problem of a scenario: reference trajectory, env, measurement blocks."""
+    say = progress or (lambda m: None)
+    problem, run, eph, truth = scen.problem, scen.run, scen.eph, scen.truth
+    bset = run.batch
+    et_nodes = ephemeris.utc_second_grid(scen.et_start_s, scen.et_end_s, bset.node_step_s)
+    h = bset.node_step_s
+    filt = models.filter_models(problem)
+    body = dynamics.BodyFrame.from_config(problem.bennu, scen.et_start_s)
+    grav = dynamics.gravity_function(filt.gravity, body, "filter_gravity")
+    step = dynamics.step_function(grav, h, bset.substeps)
+    gm_nom = filt.gravity.gm_m3ps2
+
+    sigma0 = np.array([problem.initial_errors.position_sigma_m] * 3 + [problem.initial_errors.velocity_sigma_mps] * 3)
+    gen = tracking.noise_generator(run.seed, "initial")
+    x0_true = np.r_[truth.position(et_nodes[0]), truth.velocity(et_nodes[0])]
+    x0_prior = x0_true + sigma0 * gen.standard_normal(6)
+
+    # known inputs along the arc: attitude (the spacecraft's own knowledge), Bennu rotation, Sun
+    et_st = dynamics.stage_epochs(et_nodes, bset.substeps)
+    flat = et_st.ravel()
+    sun_st = eph.sun_from_bennu(flat).reshape(*et_st.shape, 3)
+    w_st = body.w_rad(et_st)
+    dcm_st = truth.attitude(flat)
+    mid = 0.5 * (et_nodes[:-1] + et_nodes[1:])
+    dcm_eme_from_sc_mid = np.transpose(truth.attitude(mid), (0, 2, 1))
+    acc_cfg = problem.accelerometer
+    nq = acc_cfg.substeps
+    t_q = (et_nodes[:-1, None] + (np.arange(nq)[None, :] + 0.5) * (h / nq)).ravel()
+    dcm_q = truth.attitude(t_q)
+    sun_q = eph.sun_from_bennu(t_q)
+
+    def propagate(a_ng_st):
+        env = dynamics.pack_env(w_st, sun_st, a_ng_st, dcm_eme_from_sc_mid)
+        acc = step.mapaccum("ref", len(et_nodes) - 1)
+        xs = np.asarray(acc(x0_prior, np.zeros((3, len(mid))), env.T, gm_nom, 1.0)).T
+        return env, np.vstack([x0_prior, xs])
+
+    say("building the reference trajectory from the a priori state")
+    env, x_ref = propagate(np.zeros((*et_st.shape, 3)))
+    for _ in range(2):  # the filter's NG depends on position only weakly (albedo): two passes converge it
+        spline = CubicHermiteSpline(et_nodes - et_nodes[0], x_ref[:, :3], x_ref[:, 3:], axis=0)
+        ng_sc = sum(models.ng_accelerations_sc(filt, spline(flat - et_nodes[0]), sun_st.reshape(-1, 3), dcm_st).values())
+        a_ng = np.einsum("nji,nj->ni", dcm_st, ng_sc).reshape(*et_st.shape, 3)
+        env, x_ref = propagate(a_ng)
+    spline = CubicHermiteSpline(et_nodes - et_nodes[0], x_ref[:, :3], x_ref[:, 3:], axis=0)
+    ng_q = sum(models.ng_accelerations_sc(filt, spline(t_q - et_nodes[0]), sun_q, dcm_q, body_light_stride=nq).values())
+    ngbar = ng_q.reshape(len(mid), nq, 3).mean(axis=1)
+
+    sig, est, con = _param_setup(problem, run)
+    blocks = _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run)
+    obs = scen.used
+    if len(obs.dv_et_s):
+        if abs(h - obs.dv_sample_s) > 1e-9:
+            raise ValueError(f"accelerometer samples of {obs.dv_sample_s} s need node_step_s = {obs.dv_sample_s}")
+        k = np.searchsorted(et_nodes, obs.dv_et_s - 1e-3)
+        ok = (k < len(mid)) & (np.abs(et_nodes[np.minimum(k, len(et_nodes) - 1)] - obs.dv_et_s) < 1e-3)
+        k = k[ok]
+        menv = np.hstack([ngbar[k], np.full((len(k), 1), h)])
+        sigma_dv = obs.dv_sigma_mps * h * run.weights.accelerometer
+        blocks.append(MeasBlock("accelerometer", "interval", k, menv, obs.dv_sc_mps[ok], np.full((len(k), 3), sigma_dv),
+                                obs.dv_et_s[ok], _uniform("accelerometer", tracking.delta_v_function(), gm_nom, 4)))
+    return ODProblem(et_nodes, h, step, env, x_ref, x0_prior, sigma0,
+                     np.full(3, run.process_noise_sigma_mps2), gm_nom, sig, est, con, blocks,
+                     {"x0_true": x0_true, "filter_models": filt, "ngbar_sc": ngbar})
+
+
+def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run) -> list[MeasBlock]:
+    obs = scen.used
+    x_nodes = et_nodes - eph.t_ref
+    spline = CubicHermiteSpline(x_nodes, x_ref[:, :3], x_ref[:, 3:], axis=0)
+    h = et_nodes[1] - et_nodes[0]
+    blocks = []
+    for kind, name in ((tracking.RANGE, "range"), (tracking.DOPPLER, "doppler")):
+        rows_idx, rows_menv, rows_obs, rows_sig, rows_t = [], [], [], [], []
+        for st in sorted(set(obs.station[obs.kind == kind])):
+            sel = (obs.kind == kind) & (obs.station == st)
+            t = obs.et_s[sel]
+            end = tracking.solve_light_time(eph, st, t, spline)
+            if kind == tracking.RANGE:
+                k = np.clip(np.rint((end.x_bounce_s - x_nodes[0]) / h).astype(int), 0, len(et_nodes) - 1)
+                tau = end.x_bounce_s - x_nodes[k]
+                r_ref = spline(end.x_bounce_s)
+                menv = np.hstack([tau[:, None], end.d_down_m, end.d_up_m, r_ref])
+                offset = tracking.two_way_range_np(r_ref, end.d_down_m, end.d_up_m)
+            else:
+                start = tracking.solve_light_time(eph, st, t - obs.doppler_count_s, spline)
+                centre = 0.5 * (end.x_bounce_s + start.x_bounce_s)
+                k = np.clip(np.rint((centre - x_nodes[0]) / h).astype(int), 0, len(et_nodes) - 1)
+                menv = np.hstack([(end.x_bounce_s - x_nodes[k])[:, None], end.d_down_m, end.d_up_m,
+                                  (start.x_bounce_s - x_nodes[k])[:, None], end.d_down_m - start.d_down_m,
+                                  end.d_up_m - start.d_up_m])
+                offset = np.zeros(len(k))
+            grav_env = np.column_stack([body.w_rad(et_nodes[k]), eph.sun_from_bennu(et_nodes[k])])
+            parts = [menv, grav_env] + ([np.full((len(k), 1), obs.doppler_count_s)] if kind == tracking.DOPPLER else [])
+            rows_idx.append(k)
+            rows_menv.append(np.hstack(parts))
+            rows_obs.append((obs.value[sel] - offset)[:, None])  # ranges: observed minus reference
+            rows_sig.append(obs.sigma[sel][:, None] * (run.weights.range if kind == tracking.RANGE else run.weights.doppler))
+            rows_t.append(t)
+        if not rows_idx:
+            continue
+        fn = tracking.range_function(grav) if kind == tracking.RANGE else tracking.doppler_function(grav)
+        menv = np.vstack(rows_menv)
+        blocks.append(MeasBlock(name, "node", np.concatenate(rows_idx), menv, np.vstack(rows_obs), np.vstack(rows_sig),
+                                np.concatenate(rows_t), _uniform(name, fn, gm_nom, menv.shape[1])))
+    return blocks
+
+
+# ---------------------------------------------------------- linearization --
+@dataclass
+class Linearization:
+    """Everything chain.py needs: transition Jacobians and measurement rows at a trajectory."""
+
+    x: np.ndarray  # (N+1, 6) linearization point
+    w: np.ndarray  # (N, 3)
+    p: np.ndarray  # (5,)
+    defect: np.ndarray  # (N, 6): step(x_k) - x_{k+1}
+    A: np.ndarray  # (N, 6, 6)
+    B: np.ndarray  # (N, 6, 3)
+    C: np.ndarray  # (N, 6, 5)
+    rows: list  # per block: (index (M,), resid (M, d), Hx (M, d, 6), Hw (M, d, 3), Hp (M, d, 5), sigma (M, d), active)
+
+
+def linearize(prob: ODProblem, x: np.ndarray, w: np.ndarray, p_full: np.ndarray) -> Linearization:
+    sf = prob.step_full()
+    xs, ws, es, ps = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("e", prob.env.shape[1]), ca.SX.sym("p", 5)
+    out = sf(xs, ws, es, ps)
+    jac = ca.Function("lin", [xs, ws, es, ps], [out, ca.jacobian(out, xs), ca.jacobian(out, ws), ca.jacobian(out, ps)])
+    n = prob.n_intervals
+    xn, ja, jb, jc = jac.map(n)(x[:-1].T, w.T, prob.env.T, p_full)
+    xn = np.asarray(xn).T
+    A = _blocks(ja, 6, 6, n)
+    B = _blocks(jb, 6, 3, n)
+    C = _blocks(jc, 6, 5, n)
+    rows = []
+    for blk in prob.blocks:
+        m = len(blk.index)
+        d = blk.obs.shape[1]
+        f = blk.fn
+        hx, hw, hp = (ca.SX.sym(nm, k) for nm, k in (("x", 6), ("w", 3), ("p", 5)))
+        me = ca.SX.sym("me", blk.menv.shape[1])
+        o = f(hx, hw, hp, me)
+        lj = ca.Function("hl", [hx, hw, hp, me], [o, ca.jacobian(o, hx), ca.jacobian(o, hw), ca.jacobian(o, hp)])
+        xi = x[blk.index] if blk.kind == "node" else np.zeros((m, 6))
+        wi = w[np.minimum(blk.index, n - 1)] if blk.kind == "interval" else np.zeros((m, 3))
+        hv, Hx, Hw, Hp = lj.map(m)(xi.T, wi.T, p_full, blk.menv.T)
+        hv = np.asarray(hv).T.reshape(m, d)
+        Hx, Hw, Hp = _blocks(Hx, d, 6, m), _blocks(Hw, d, 3, m), _blocks(Hp, d, 5, m)
+        active = blk.active if blk.active is not None else np.ones(m, dtype=bool)
+        rows.append((blk.index, blk.obs - hv, Hx, Hw, Hp, blk.sigma, active))
+    return Linearization(x, w, p_full, xn - x[1:], A, B, C, rows)
+
+
+def _blocks(mapped, rows: int, cols: int, count: int) -> np.ndarray:
+    """(count, rows, cols) from a mapped Jacobian laid out as [J_0, J_1, ...] side by side."""
+    return np.asarray(mapped).reshape(rows, cols, count, order="F").transpose(2, 0, 1)
