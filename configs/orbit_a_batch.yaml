@@ -7,3 +7,9 @@ measurements: [range, doppler, accelerometer]
 accelerometer_sigma_mps2: 1.0e-9
 process_noise_sigma_mps2: 1.0e-8   # white stochastic acceleration per 60 s interval, spacecraft frame
 weights: {range: 1.0, doppler: 1.0, accelerometer: 1.0}
+batch:
+  node_step_s: 60.0
+  hessian: gauss-newton
+  estimate: [gm]               # Gm is 0.15 % off in the filter: the accelerometer cannot see gravity errors
+ckf:
+  extended: true               # re-linearize about the previous pass: the a priori reference drifts ~100 m over 4 days

@@ -77,7 +77,24 @@ def build_nlp(prob: odproblem.ODProblem):
 
 
 def estimate(prob: odproblem.ODProblem, settings, progress=None) -> Estimate:
-    """Solve the arc; raise nothing on non-convergence: the Estimate says converged=False and why."""
+    """Solve the arc; raise nothing on non-convergence: the Estimate says converged=False and why.
+
+    With settings.refresh_inputs = n, the position-dependent known inputs are
+    re-evaluated along each solution and the arc solved again, n times.
+    """
+    est = _solve(prob, settings, progress)
+    for _ in range(settings.refresh_inputs):
+        if not est.converged or "scenario" not in prob.info:
+            break
+        prob = odproblem.build(prob.info["scenario"], progress, reference=est.x, x0_prior=prob.x0_prior)
+        again = _solve(prob, settings, progress)
+        again.iterations += est.iterations
+        again.solve_time_s += est.solve_time_s
+        est = again
+    return est
+
+
+def _solve(prob: odproblem.ODProblem, settings, progress=None) -> Estimate:
     say = progress or (lambda m: None)
     t0 = time.perf_counter()
     z, wts, r, g, X, W, p_full = build_nlp(prob)

@@ -274,6 +274,9 @@ class BatchSettings(_Frozen):
     outlier_sigma: Annotated[float, Field(gt=0)] | None = None
     huber_sigma: Annotated[float, Field(gt=0)] | None = None
     print_level: Annotated[int, Field(ge=0, le=12)] = 0
+    refresh_inputs: Annotated[int, Field(ge=0, le=5)] = Field(
+        0, description="re-solves with albedo/IR and light-time geometry re-evaluated along the solution (cm-level effects)"
+    )
 
 
 class CkfSettings(_Frozen):
@@ -292,6 +295,7 @@ class Run(_Frozen):
     )
     process_noise_sigma_mps2: PositiveFloat = Field(1e-8, description="white stochastic acceleration per interval")
     weights: Weights = Weights()
+    noise_free: bool = Field(False, description="simulate observations without noise (twin experiments)")
     arc_duration_h: Annotated[float, Field(gt=0)] | None = Field(None, description="truncate the arc (tests, quick looks)")
     batch: BatchSettings = BatchSettings()
     ckf: CkfSettings = CkfSettings()

@@ -100,8 +100,14 @@ def _param_setup(problem, run):
     return sig, est, con
 
 
-def build(scen, progress=None) -> ODProblem:
-    """The OD problem of a scenario: reference trajectory, env, measurement blocks."""
+def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np.ndarray | None = None) -> ODProblem:
+    """The OD problem of a scenario: reference trajectory, env, measurement blocks.
+
+    By default the reference is the a priori state propagated with the filter's
+    models. Given ``reference`` (node states, e.g. a previous solution), the
+    known inputs that depend weakly on position (Bennu albedo and infrared, the
+    light-time geometry) are re-evaluated along it instead.
+    """
     say = progress or (lambda m: None)
     problem, run, eph, truth = scen.problem, scen.run, scen.eph, scen.truth
     bset = run.batch
@@ -116,7 +122,8 @@ def build(scen, progress=None) -> ODProblem:
     sigma0 = np.array([problem.initial_errors.position_sigma_m] * 3 + [problem.initial_errors.velocity_sigma_mps] * 3)
     gen = tracking.noise_generator(run.seed, "initial")
     x0_true = np.r_[truth.position(et_nodes[0]), truth.velocity(et_nodes[0])]
-    x0_prior = x0_true + sigma0 * gen.standard_normal(6)
+    drawn = x0_true + sigma0 * gen.standard_normal(6)
+    x0_prior = drawn if x0_prior is None else np.asarray(x0_prior, dtype=float)
 
     # known inputs along the arc: attitude (the spacecraft's own knowledge), Bennu rotation, Sun
     et_st = dynamics.stage_epochs(et_nodes, bset.substeps)
@@ -138,19 +145,28 @@ def build(scen, progress=None) -> ODProblem:
         xs = np.asarray(acc(x0_prior, np.zeros((3, len(mid))), env.T, gm_nom, 1.0)).T
         return env, np.vstack([x0_prior, xs])
 
-    say("building the reference trajectory from the a priori state")
-    env, x_ref = propagate(np.zeros((*et_st.shape, 3)))
-    for _ in range(2):  # the filter's NG depends on position only weakly (albedo): two passes converge it
-        spline = CubicHermiteSpline(et_nodes - et_nodes[0], x_ref[:, :3], x_ref[:, 3:], axis=0)
+    def ng_along(x_nodes):
+        spline = CubicHermiteSpline(et_nodes - et_nodes[0], x_nodes[:, :3], x_nodes[:, 3:], axis=0)
         ng_sc = sum(models.ng_accelerations_sc(filt, spline(flat - et_nodes[0]), sun_st.reshape(-1, 3), dcm_st).values())
-        a_ng = np.einsum("nji,nj->ni", dcm_st, ng_sc).reshape(*et_st.shape, 3)
-        env, x_ref = propagate(a_ng)
+        return np.einsum("nji,nj->ni", dcm_st, ng_sc).reshape(*et_st.shape, 3)
+
+    if reference is None:
+        say("building the reference trajectory from the a priori state")
+        env, x_ref = propagate(np.zeros((*et_st.shape, 3)))
+        for _ in range(2):  # the filter's NG depends on position only weakly (albedo): two passes converge it
+            a_ng = ng_along(x_ref)
+            env, x_ref = propagate(a_ng)
+    else:
+        x_ref = np.asarray(reference, dtype=float)
+        a_ng = ng_along(x_ref)
+        env = dynamics.pack_env(w_st, sun_st, a_ng, dcm_eme_from_sc_mid)
     spline = CubicHermiteSpline(et_nodes - et_nodes[0], x_ref[:, :3], x_ref[:, 3:], axis=0)
     ng_q = sum(models.ng_accelerations_sc(filt, spline(t_q - et_nodes[0]), sun_q, dcm_q, body_light_stride=nq).values())
     ngbar = ng_q.reshape(len(mid), nq, 3).mean(axis=1)
 
     sig, est, con = _param_setup(problem, run)
-    blocks = _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run)
+    a_ng_nodes = np.vstack([a_ng[:, 0, :], a_ng[-1:, -1, :]])  # modelled NG (EME) at each node
+    blocks = _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes)
     obs = scen.used
     if len(obs.dv_et_s):
         if abs(h - obs.dv_sample_s) > 1e-9:
@@ -164,10 +180,10 @@ def build(scen, progress=None) -> ODProblem:
                                 obs.dv_et_s[ok], _uniform("accelerometer", tracking.delta_v_function(), gm_nom, 4)))
     return ODProblem(et_nodes, h, step, env, x_ref, x0_prior, sigma0,
                      np.full(3, run.process_noise_sigma_mps2), gm_nom, sig, est, con, blocks,
-                     {"x0_true": x0_true, "filter_models": filt, "ngbar_sc": ngbar})
+                     {"x0_true": x0_true, "filter_models": filt, "ngbar_sc": ngbar, "scenario": scen})
 
 
-def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run) -> list[MeasBlock]:
+def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes) -> list[MeasBlock]:
     obs = scen.used
     x_nodes = et_nodes - eph.t_ref
     spline = CubicHermiteSpline(x_nodes, x_ref[:, :3], x_ref[:, 3:], axis=0)
@@ -193,7 +209,7 @@ def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run) -> list[Mea
                                   (start.x_bounce_s - x_nodes[k])[:, None], end.d_down_m - start.d_down_m,
                                   end.d_up_m - start.d_up_m])
                 offset = np.zeros(len(k))
-            grav_env = np.column_stack([body.w_rad(et_nodes[k]), eph.sun_from_bennu(et_nodes[k])])
+            grav_env = np.column_stack([body.w_rad(et_nodes[k]), eph.sun_from_bennu(et_nodes[k]), a_ng_nodes[k]])
             parts = [menv, grav_env] + ([np.full((len(k), 1), obs.doppler_count_s)] if kind == tracking.DOPPLER else [])
             rows_idx.append(k)
             rows_menv.append(np.hstack(parts))

@@ -230,6 +230,7 @@ def simulate(problem, run, eph, truth, passes: list[Pass], seed: int, et_grid) -
     trk = problem.tracking
     kinds, stations, ets, values, sigmas, pnums = [], [], [], [], [], []
     g_rng, g_dop = noise_generator(seed, "range"), noise_generator(seed, "doppler")
+    gain = 0.0 if getattr(run, "noise_free", False) else 1.0
     for p in passes:
         t = et_grid(p.start_s + trk.doppler_count_s, p.end_s, trk.cadence_s)
         t = t[eph.elevation_rad(p.station, t) > math.radians(trk.elevation_mask_deg)]
@@ -241,13 +242,14 @@ def simulate(problem, run, eph, truth, passes: list[Pass], seed: int, et_grid) -
         kinds += [np.full(n, RANGE), np.full(n, DOPPLER)]
         stations += [np.full(n, p.station, dtype=object)] * 2
         ets += [t, t]
-        values += [rng_true + trk.range_sigma_m * g_rng.standard_normal(n), dop_true + trk.doppler_sigma_mps * g_dop.standard_normal(n)]
+        values += [rng_true + gain * trk.range_sigma_m * g_rng.standard_normal(n),
+                   dop_true + gain * trk.doppler_sigma_mps * g_dop.standard_normal(n)]
         sigmas += [np.full(n, trk.range_sigma_m), np.full(n, trk.doppler_sigma_mps)]
         pnums += [np.full(n, p.number)] * 2
     acc = problem.accelerometer
     t0, t1 = truth.et_s[0], truth.et_s[-1]
     dv_t = et_grid(t0, t1 - acc.sample_s, acc.sample_s)
-    dv = simulate_delta_v(truth, dv_t, acc, run.accelerometer_sigma_mps2, noise_generator(seed, "accelerometer"))
+    dv = simulate_delta_v(truth, dv_t, acc, None if gain == 0 else run.accelerometer_sigma_mps2, noise_generator(seed, "accelerometer"))
     order = np.lexsort((np.concatenate(kinds), np.concatenate(ets))) if kinds else np.array([], dtype=int)
     cat = (lambda xs, dt=float: np.concatenate(xs)[order] if xs else np.array([], dtype=dt))
     return Observations(cat(kinds, int), cat(stations, object), cat(ets), cat(values), cat(sigmas), cat(pnums, int),
@@ -280,15 +282,15 @@ def noise_free_delta_v(truth, dv_et_s, acc_cfg) -> np.ndarray:
 
 
 # ------------------------------------------- computed measurements (CasADi) --
-def _node_position(x, gravity, gm, w_rad, sun, tau):
+def _node_position(x, gravity, gm, w_rad, sun, a_ng, tau):
     a_gm, a_sh, a_sun = gravity(x[:3], w_rad, sun, gm)
-    return taylor_position(x[:3], x[3:6], a_gm + a_sh + a_sun, tau)
+    return taylor_position(x[:3], x[3:6], a_gm + a_sh + a_sun + a_ng, tau)
 
 
 def range_function(gravity):
     """Computed range minus the reference range, from the node state nearest the bounce time.
 
-    menv = [tau_s, d_down (3), d_up (3), r_ref_bounce (3), w_rad, sun_eme_m (3)]: tau is
+    menv = [tau_s, d_down (3), d_up (3), r_ref_bounce (3), w_rad, sun_eme_m (3), a_ng_eme (3)]: tau is
     the bounce time minus the node time; the position there follows from the node
     state and its gravity by a second-order Taylor step (|tau| <= 30 s: < 1e-5 m).
     The output is range(x) - range(r_ref) formed without cancellation, so that the
@@ -296,8 +298,8 @@ def range_function(gravity):
     """
     import casadi as ca
 
-    x, gm, menv = ca.SX.sym("x", 6), ca.SX.sym("gm_m3ps2"), ca.SX.sym("menv", 14)
-    r = _node_position(x, gravity, gm, menv[10], menv[11:14], menv[0])
+    x, gm, menv = ca.SX.sym("x", 6), ca.SX.sym("gm_m3ps2"), ca.SX.sym("menv", 17)
+    r = _node_position(x, gravity, gm, menv[10], menv[11:14], menv[14:17], menv[0])
     delta = r - menv[7:10]
     out = 0.5 * (_norm_difference(r + menv[1:4], delta) + _norm_difference(r + menv[4:7], delta))
     f = ca.Function("range_minus_ref_m", [x, gm, menv], [out])
@@ -308,17 +310,18 @@ def range_function(gravity):
 def doppler_function(gravity):
     """Computed Doppler: range change over the count / count time, both ends from one node.
 
-    menv = [tau_end, d_down_end (3), d_up_end (3), tau_start, dd_down (3), dd_up (3), w_rad, sun (3), count_s]
-    with dd = d(end) - d(start) (see range_difference_m).
+    menv = [tau_end, d_down_end (3), d_up_end (3), tau_start, dd_down (3), dd_up (3), w_rad, sun (3), a_ng (3), count_s]
+    with dd = d(end) - d(start) (see range_difference_m). The modelled non-gravitational
+    acceleration enters the Taylor step: without it SRP alone biases Doppler by ~1e-6 m/s.
     """
     import casadi as ca
 
-    x, gm, menv = ca.SX.sym("x", 6), ca.SX.sym("gm_m3ps2"), ca.SX.sym("menv", 19)
-    w_rad, sun = menv[14], menv[15:18]
-    r_e = _node_position(x, gravity, gm, w_rad, sun, menv[0])
-    r_s = _node_position(x, gravity, gm, w_rad, sun, menv[7])
+    x, gm, menv = ca.SX.sym("x", 6), ca.SX.sym("gm_m3ps2"), ca.SX.sym("menv", 22)
+    w_rad, sun, a_ng = menv[14], menv[15:18], menv[18:21]
+    r_e = _node_position(x, gravity, gm, w_rad, sun, a_ng, menv[0])
+    r_s = _node_position(x, gravity, gm, w_rad, sun, a_ng, menv[7])
     diff = range_difference_m(r_e, r_s, menv[1:4], menv[4:7], menv[8:11], menv[11:14])
-    f = ca.Function("doppler_mps", [x, gm, menv], [diff / menv[18]])
+    f = ca.Function("doppler_mps", [x, gm, menv], [diff / menv[21]])
     assert not f.has_free()
     return f
 

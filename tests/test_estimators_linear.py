@@ -1,0 +1,100 @@
+"""Batch = smoother on a linear-Gaussian problem; the batch covariance = the KKT inverse."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from slinav_opt import batch, chain, kalman, odproblem
+from slinav_opt.config import BatchSettings
+
+
+def linear_problem(n=40, seed=0, h=10.0):
+    rng = np.random.default_rng(seed)
+    x, w, env, gm, k = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("env", 1), ca.SX.sym("gm"), ca.SX.sym("k")
+    om2 = 1e-6
+    a = np.block([[np.eye(3), h * np.eye(3)], [-om2 * h * np.eye(3), np.eye(3)]])
+    rot = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    b = np.vstack([0.5 * h * h * rot, h * rot])
+    step = ca.Function("lin_step", [x, w, env, gm, k], [ca.mtimes(ca.DM(a), x) + ca.mtimes(ca.DM(b), w)])
+    sigma0 = np.array([1.0, 1.0, 1.0, 1e-2, 1e-2, 1e-2])
+    sigma_w = np.full(3, 1e-3)
+    x0_prior = np.array([100.0, -50.0, 20.0, 0.1, 0.2, -0.1])
+    x_true = [x0_prior + sigma0 * rng.standard_normal(6)]
+    ws = sigma_w * rng.standard_normal((n, 3))
+    for i in range(n):
+        x_true.append(a @ x_true[-1] + b @ ws[i])
+    x_true = np.array(x_true)
+    x_ref = [x0_prior]
+    for i in range(n):
+        x_ref.append(a @ x_ref[-1])
+    # node measurements: two random linear combinations of the state at every other node
+    xs, ws_, ps, me = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("p", 5), ca.SX.sym("me", 6)
+    hnode = ca.Function("h_lin", [xs, ws_, ps, me], [ca.dot(me, xs)])
+    idx = np.repeat(np.arange(0, n + 1, 2), 2)
+    rows = rng.normal(size=(len(idx), 6))
+    sig = np.full((len(idx), 1), 0.5)
+    obs = np.einsum("ij,ij->i", rows, x_true[idx])[:, None] + sig * rng.standard_normal((len(idx), 1))
+    blk = odproblem.MeasBlock("range", "node", idx, rows, obs, sig, idx * h, hnode)
+    # interval measurements of the stochastic acceleration (an accelerometer)
+    me4 = ca.SX.sym("me", 4)
+    hacc = ca.Function("h_acc", [xs, ws_, ps, me4], [ws_ * me4[3]])
+    kk = np.arange(0, n, 3)
+    sig_a = np.full((len(kk), 3), 5e-3)
+    obs_a = ws[kk] * h + sig_a * rng.standard_normal((len(kk), 3))
+    blk2 = odproblem.MeasBlock("accelerometer", "interval", kk, np.column_stack([np.zeros((len(kk), 3)), np.full(len(kk), h)]),
+                               obs_a, sig_a, kk * h, hacc)
+    prob = odproblem.ODProblem(np.arange(n + 1) * h, h, step, np.zeros((n, 1)), np.array(x_ref), x0_prior, sigma0, sigma_w,
+                               1.0, np.ones(5), (), (), [blk, blk2])
+    return prob, x_true
+
+
+@pytest.fixture(scope="module")
+def solved():
+    prob, x_true = linear_problem()
+    b = batch.estimate(prob, BatchSettings(tol=1e-12))
+    s = kalman.estimate(prob, smoother=True)
+    return prob, b, s
+
+
+def test_batch_equals_rts_smoother(solved):
+    prob, b, s = solved
+    assert b.converged
+    sig = np.sqrt(np.einsum("kii->ki", s.cov_x))
+    rel = np.abs(b.x - s.x) / sig
+    print(f"max |batch - smoother| / sigma = {rel.max():.2e}")
+    assert rel.max() < 1e-8
+    assert np.abs(b.cov_x - s.cov_x).max() / np.abs(s.cov_x).max() < 1e-8
+    assert np.allclose(b.w_sc_mps2, s.w_sc_mps2, atol=1e-8 * prob.sigma_w[0])
+
+
+def test_batch_covariance_is_the_kkt_inverse(solved):
+    """The chain sweep's node covariances equal the top-left block of the inverse KKT matrix."""
+    prob, b, _ = solved
+    z, wts, r, g, *_ = batch.build_nlp(prob)
+    jr = ca.Function("jr", [z, wts], [ca.jacobian(r, z)])
+    jg = ca.Function("jg", [z], [ca.jacobian(g, z)])
+    z0 = np.zeros(z.numel())
+    J = np.array(jr(z0, np.ones(wts.numel())))
+    G = np.array(jg(z0))
+    kkt = np.block([[J.T @ J, G.T], [G, np.zeros((G.shape[0], G.shape[0]))]])
+    cov_z = np.linalg.inv(kkt)[: z.numel(), : z.numel()]
+    n = prob.n_intervals
+    s0 = np.diag(prob.sigma0)
+    for k in (0, 7, n // 2, n):
+        sl = slice(9 * k, 9 * k + 6) if k < n else slice(9 * n, 9 * n + 6)
+        ref = s0 @ cov_z[sl, sl] @ s0
+        assert np.abs(b.cov_x[k] - ref).max() / np.abs(ref).max() < 1e-8
+
+
+def test_filter_is_consistent_on_the_linear_problem():
+    """NEES of the smoothed state over 40 independent problems is chi-square with 6 x 40 dof."""
+    total = 0.0
+    for seed in range(40):
+        prob, x_true = linear_problem(seed=100 + seed)
+        s = kalman.estimate(prob, smoother=True)
+        e = s.x[-1] - x_true[-1]
+        total += e @ np.linalg.solve(s.cov_x[-1], e)
+    from scipy import stats
+
+    lo, hi = stats.chi2.ppf([0.005, 0.995], 240)
+    assert lo < total < hi

@@ -1,0 +1,145 @@
+"""Estimators on the Bennu OD problem: twin experiment, NEES over seeded draws, Hessians, batch vs CKF."""
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from slinav_opt import batch, ephemeris, kalman, metrics, odproblem, scenario, truth
+from slinav_opt.config import Run
+from conftest import PROBLEM_A
+
+
+def twin_problem(problem):
+    """The truth world built from the filter's own models (same field, plates, no thermal, exact Gm)."""
+    t = problem.truth.model_copy(update={
+        "gravity_degree": problem.filter.gravity_degree, "thermal": problem.truth.thermal.model_copy(update={"enabled": False}),
+        "srp": problem.truth.srp.model_copy(update={"self_shadowing": False, "optical_perturbation_rel": 0.0,
+                                                     "dish_facets_rings": problem.spacecraft.dish.rings,
+                                                     "dish_facets_sectors": problem.spacecraft.dish.sectors}),
+        "body_facets": problem.filter.body_facets})
+    f = problem.filter.model_copy(update={"gm_relative_offset": 0.0})
+    return problem.model_copy(update={"truth": t, "filter": f})
+
+
+@pytest.fixture(scope="module")
+def twin(problem_a):
+    prob = twin_problem(problem_a)
+    et0 = ephemeris.et_from_utc(prob.arc.start_utc)
+    et1 = et0 + 30 * 3600.0
+    eph = ephemeris.build_arc_ephemeris(prob, et0, et1)
+    return prob, truth.simulate(prob, et0, et1, eph)
+
+
+def _od(prob, tr, **run_kw):
+    run = Run(problem=str(PROBLEM_A), arc_duration_h=30.0, **run_kw)
+    sc = scenario.build(prob, run, truth_world=tr)
+    return sc, odproblem.build(sc)
+
+
+def test_twin_experiment_recovers_the_truth(twin):
+    """Filter models = truth models, noise-free data, a perturbed start: back to the truth.
+
+    The solver starts from the reference propagated from a 1 m / 0.1 mm/s
+    perturbed state; the prior sits on the truth. Over this 30 h arc (one and a
+    bit passes) the error stays below 1 cm (0.5 mm at the start); over the full
+    4-day arc it is 1.2 mm (see the closing note of the batch issue).
+    """
+    prob, tr = twin
+    run = Run(problem=str(PROBLEM_A), arc_duration_h=30.0, noise_free=True, process_noise_sigma_mps2=1e-12)
+    sc = scenario.build(prob, run, truth_world=tr)
+    perturbed = odproblem.build(sc)
+    op = odproblem.build(sc, reference=perturbed.x_ref, x0_prior=perturbed.info["x0_true"])
+    est = batch.estimate(op, run.batch.model_copy(update={"refresh_inputs": 2}))
+    assert est.converged
+    err = np.linalg.norm(est.x[:, :3] - tr.position(est.et_s), axis=1)
+    start_err = np.linalg.norm(perturbed.x_ref[:, :3] - tr.position(est.et_s), axis=1)
+    print(f"twin: start guess off by up to {start_err.max():.1f} m -> error {err[0] * 1e3:.2f} mm at start, {err.max() * 1e3:.2f} mm max")
+    assert start_err.max() > 1.0
+    assert err[0] < 1e-3
+    assert err.max() < 1e-2
+
+
+def test_nees_over_20_draws_is_chi_square(twin):
+    prob, tr = twin
+    nees_end, nees_mid = [], []
+    for seed in range(20):
+        sc, op = _od(prob, tr, seed=seed, process_noise_sigma_mps2=1e-10)
+        est = batch.estimate(op, sc.run.batch)
+        assert est.converged
+        s = metrics.score(est, tr, sc.used.passes, 1)
+        nees_end.append(s["nees"][-1])
+        nees_mid.append(s["nees"][len(s["nees"]) // 2])
+    lo, hi = stats.chi2.ppf([0.025, 0.975], 3 * 20) / 20
+    print(f"NEES mean end {np.mean(nees_end):.2f}, mid {np.mean(nees_mid):.2f}, 95 % interval [{lo:.2f}, {hi:.2f}]")
+    assert lo < np.mean(nees_end) < hi
+    assert lo < np.mean(nees_mid) < hi
+
+
+def test_exact_and_gauss_newton_hessians_agree(twin):
+    prob, tr = twin
+    sc, op = _od(prob, tr, seed=3)
+    gn = batch.estimate(op, sc.run.batch)
+    ex = batch.estimate(op, sc.run.batch.model_copy(update={"hessian": "exact"}))
+    assert gn.converged and ex.converged
+    sig = np.sqrt(np.einsum("kii->ki", gn.cov_x))
+    assert np.abs(gn.x - ex.x).max() < 1e-4 * sig.min() + 1e-6
+
+
+def test_smoother_agrees_with_batch_within_one_sigma(problem_a, truth_a_14h):
+    run = Run(problem=str(PROBLEM_A), arc_duration_h=14.0, seed=2, batch={"estimate": ("gm",)})
+    sc = scenario.build(problem_a, run, truth_world=truth_a_14h)
+    op = odproblem.build(sc)
+    b = batch.estimate(op, run.batch)
+    s = kalman.estimate(op, smoother=True, extended=True)
+    sig = np.sqrt(np.einsum("kii->ki", b.cov_x))
+    assert b.converged
+    assert np.all(np.abs(s.x - b.x) <= sig)
+
+
+@pytest.mark.slow
+def test_study_ckf_settings_over_ten_profiles(problem_a):
+    """Orbit A, DSN only, the study's CKF settings, 10 profiles: 3-sigma containment, NEES, batch vs CKF RMS."""
+    from slinav_opt.config import load_run
+    from conftest import ROOT
+
+    run0, _ = load_run(ROOT / "configs" / "orbit_a_ckf.yaml")
+    run0 = run0.model_copy(update={"measurements": ("range", "doppler")})
+    et0, et1 = scenario.arc_bounds(problem_a)
+    tr = truth.simulate(problem_a, et0, et1)
+    inside, nees, rms_b, rms_f = [], [], [], []
+    for seed in range(1, 11):
+        run = run0.model_copy(update={"seed": seed})
+        sc = scenario.build(problem_a, run, truth_world=tr)
+        op = odproblem.build(sc)
+        f = kalman.estimate(op, smoother=False, extended=True)
+        b = batch.estimate(op, run.batch)
+        sf = metrics.score(f, tr, sc.used.passes, problem_a.tracking.score_from_pass)
+        sb = metrics.score(b, tr, sc.used.passes, problem_a.tracking.score_from_pass)
+        inside.append(sf["within_3sigma_fraction"])
+        nees.append(sf["nees"])
+        rms_b.append(np.linalg.norm(sb["rms_rtn_m"]))
+        rms_f.append(np.linalg.norm(sf["rms_rtn_m"]))
+    nees = np.array(nees)
+    lo, hi = stats.chi2.ppf([0.025, 0.975], 3 * 10) / 10
+    mean_nees = nees.mean(axis=0)
+    frac_in = np.mean((mean_nees > lo) & (mean_nees < hi))
+    print(f"3-sigma containment {np.mean(inside):.4f}; NEES mean {nees.mean():.2f} (95 % [{lo:.2f}, {hi:.2f}], "
+          f"{frac_in:.2f} of epochs inside); RMS |RTN| batch {np.mean(rms_b):.2f} m, CKF {np.mean(rms_f):.2f} m")
+    assert np.mean(inside) >= 0.99
+    assert lo < nees.mean() < hi
+    assert np.mean(rms_b) <= np.mean(rms_f)
+
+
+def test_accelerometer_only_recovers_a_constant_unmodelled_acceleration(problem_a, truth_a_14h):
+    run = Run(problem=str(PROBLEM_A), arc_duration_h=14.0, seed=4, measurements=("accelerometer",), process_noise_sigma_mps2=1e-6)
+    sc = scenario.build(problem_a, run, truth_world=truth_a_14h)
+    a_c = np.array([3e-9, -2e-9, 5e-9])
+    sc.used.dv_sc_mps = sc.used.dv_sc_mps + a_c * sc.used.dv_sample_s
+    op = odproblem.build(sc)
+    est = kalman.estimate(op, smoother=False)
+    # w absorbs (true - modelled NG) + a_c; subtract the known mismodelling to isolate a_c
+    dv0 = np.asarray(sc.used.dv_sc_mps[: len(est.w_sc_mps2)] - a_c * 60.0)
+    mism = dv0 / 60.0 - op.info["ngbar_sc"][: len(dv0)]
+    recovered = np.mean(est.w_sc_mps2 - mism, axis=0)
+    sigma = run.accelerometer_sigma_mps2 / np.sqrt(len(est.w_sc_mps2))
+    assert np.all(np.abs(recovered - a_c) < 4 * sigma + 1e-3 * np.abs(a_c))
