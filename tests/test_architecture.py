@@ -27,7 +27,7 @@ def _modules():
 
 
 def test_models_never_read_files_or_config():
-    for mod in ("forces", "tracking_models", "algebra", "frames", "constants"):
+    for mod in ("forces", "tracking", "dynamics", "chain", "algebra", "frames", "constants"):
         if not (PKG / f"{mod}.py").exists():
             continue
         src = (PKG / f"{mod}.py").read_text()
