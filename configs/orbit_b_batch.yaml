@@ -10,6 +10,6 @@ weights: {range: 1.0, doppler: 1.0, accelerometer: 1.0}
 batch:
   node_step_s: 60.0
   hessian: gauss-newton
-  estimate: [gm]               # Gm is 0.15 % off in the filter: the accelerometer cannot see gravity errors
+  estimate: [gm, srp_scale]    # Gm is 0.15 % off (the accelerometer cannot see gravity); the SRP model ~10 % off
 ckf:
   extended: true               # re-linearize about the previous pass: the a priori reference drifts ~100 m over 4 days

@@ -70,7 +70,7 @@ def build_nlp(prob: odproblem.ODProblem):
         wi = W[:, [min(i, n - 1) for i in idx]] if blk.kind == "interval" else ca.DM.zeros(3, m)
         h = blk.fn.map(m, "serial")(xi, wi, p_full, ca.DM(blk.menv.T))  # (d, m)
         r = (ca.DM(blk.obs.T) - h) / ca.DM(blk.sigma.T)
-        res.append(ca.vec(r) * ca.sqrt(wts[off : off + m * d]))
+        res.append(ca.vec(r) * wts[off : off + m * d])  # wts are square roots of the row weights
         off += m * d
     r = ca.vertcat(*res)
     return z, wts, r, ca.vec(g), X, W, p_full
@@ -119,7 +119,7 @@ def _solve(prob: odproblem.ODProblem, settings, progress=None) -> Estimate:
     outer = 1 + (3 if settings.huber_sigma else 0) + (2 if settings.outlier_sigma else 0)
     for rnd in range(outer):
         t = time.perf_counter()
-        sol = solver(x0=z0, p=weights, lbg=0.0, ubg=0.0)
+        sol = solver(x0=z0, p=np.sqrt(weights), lbg=0.0, ubg=0.0)
         ipopt_s += time.perf_counter() - t
         st = solver.stats()
         iters += st["iter_count"]

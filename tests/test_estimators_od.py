@@ -143,3 +143,59 @@ def test_accelerometer_only_recovers_a_constant_unmodelled_acceleration(problem_
     recovered = np.mean(est.w_sc_mps2 - mism, axis=0)
     sigma = run.accelerometer_sigma_mps2 / np.sqrt(len(est.w_sc_mps2))
     assert np.all(np.abs(recovered - a_c) < 4 * sigma + 1e-3 * np.abs(a_c))
+
+
+@pytest.fixture(scope="module")
+def od_14h(problem_a, truth_a_14h):
+    run = Run(problem=str(PROBLEM_A), arc_duration_h=14.0, seed=7)
+    sc = scenario.build(problem_a, run, truth_world=truth_a_14h)
+    return run, sc
+
+
+def test_consider_sensitivity_matches_a_perturbed_solve(od_14h):
+    """d(estimate)/d(Gm) from the chain equals the change of the batch solution when Gm is moved."""
+    from slinav_opt import chain
+
+    run, sc = od_14h
+    op = odproblem.build(sc)
+    b0 = batch.estimate(op, run.batch)
+    lin = odproblem.linearize(op, b0.x, b0.w_sc_mps2, np.zeros(5))
+    op_c = odproblem.build(sc)
+    op_c.considered = (0,)
+    res = chain.run(lin, op_c, consider=(0,))
+    sens = res.consider_sens[0][:, :6]
+    delta = 1e-4
+    op_d = odproblem.build(sc)
+    op_d.gm_nominal *= 1 + delta
+    b1 = batch.estimate(op_d, run.batch)
+    fd = (b1.x - b0.x) / delta
+    assert np.abs(fd[:, :3] - sens[:, :3]).max() < 1e-2 * np.abs(sens[:, :3]).max() + 1e-3
+    # and considering Gm inflates every node covariance
+    bc = batch.estimate(op_c, run.batch)
+    for k in (0, len(bc.et_s) // 2, -1):
+        assert np.linalg.eigvalsh(bc.cov_x[k] - b0.cov_x[k]).min() > -1e-12 * np.abs(b0.cov_x[k]).max()
+    assert np.trace(bc.cov_x[-1][:3, :3]) > np.trace(b0.cov_x[-1][:3, :3])
+
+
+def test_outlier_editing_and_huber_reject_gross_errors(od_14h):
+    run, sc = od_14h
+    clean = batch.estimate(odproblem.build(sc), run.batch)
+    rng_rows = np.flatnonzero(sc.used.kind == 0)[[5, 50, 120, 200, 260]]
+    saved = sc.used.value.copy()
+    sc.used.value[rng_rows] += 60.0 * 3.0  # 60-sigma range blunders
+    try:
+        for key in ("outlier_sigma", "huber_sigma"):
+            st = run.batch.model_copy(update={key: 5.0 if key == "outlier_sigma" else 2.0})
+            op = odproblem.build(sc)
+            est = batch.estimate(op, st)
+            assert est.converged
+            diff = np.abs(est.x[:, :3] - clean.x[:, :3]).max()
+            sig = np.sqrt(np.einsum("kii->ki", clean.cov_x[:, :3, :3])).min()
+            assert diff < 0.5 * sig, (key, diff, sig)
+            if key == "outlier_sigma":
+                rng_block = next(b for b in op.blocks if b.name == "range")
+                assert (~rng_block.active).sum() >= 5
+        naive = batch.estimate(odproblem.build(sc), run.batch)
+        assert np.abs(naive.x[:, :3] - clean.x[:, :3]).max() > 0.5 * sig  # the blunders do matter
+    finally:
+        sc.used.value[:] = saved
