@@ -161,15 +161,17 @@ def summarize(est, sc) -> dict:
     }, s
 
 
-def _cmd_run(args) -> int:
+def _prepare(args):
+    """Run config (with --seed/--hours applied), its scenario and its OD problem."""
     from . import odproblem, scenario
-    from .config import load_run
 
-    run, problem = load_run(args.config)
-    upd = {k: v for k, v in (("arc_duration_h", args.hours), ("seed", args.seed)) if v is not None}
-    run = run.model_copy(update=upd) if upd else run
+    run, problem = _load_problem_and_run(None, args.config, args.seed, args.hours)
     sc = scenario.build(problem, run, progress)
-    prob = odproblem.build(sc, progress)
+    return run, problem, sc, odproblem.build(sc, progress)
+
+
+def _cmd_run(args) -> int:
+    run, problem, sc, prob = _prepare(args)
     est = solve(prob, run, run.estimator)
     out = Path(args.out)
     summary, score = summarize(est, sc)
@@ -186,19 +188,12 @@ def _cmd_run(args) -> int:
     return 0 if est.converged else 1
 
 
-COMMANDS["run"] = ("simulate (or read) observations and estimate the arc with the configured estimator", _args_run, _cmd_run)
+COMMANDS["run"] = ("simulate observations and estimate the arc with the configured estimator", _args_run, _cmd_run)
 
 
 # --------------------------------------------------------------- compare --
 def _cmd_compare(args) -> int:
-    from . import odproblem, scenario
-    from .config import load_run
-
-    run, problem = load_run(args.config)
-    upd = {k: v for k, v in (("arc_duration_h", args.hours), ("seed", args.seed)) if v is not None}
-    run = run.model_copy(update=upd) if upd else run
-    sc = scenario.build(problem, run, progress)
-    prob = odproblem.build(sc, progress)
+    run, problem, sc, prob = _prepare(args)
     results, rows = {}, []
     for name in ("batch", "ckf", "ckf+smoother"):
         est = solve(prob, run, name)
