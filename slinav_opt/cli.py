@@ -59,6 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Orbit determination with onboard accelerometers: batch (IPOPT) and Kalman estimators at Bennu.",
     )
     parser.add_argument("--version", action="version", version=f"slinav-opt {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the full traceback of a failure")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (help_text, add_args, run) in _commands().items():
         p = sub.add_parser(name, help=help_text, description=help_text)
@@ -74,12 +75,21 @@ def main(argv=None) -> int:
         parser.print_help()
         return 2
     from .ephemeris import EphemerisError
+    from .tdm import TdmError
+    from .truth import TruthError
 
     try:
         return int(args.func(args) or 0)
-    except (ConfigError, InputError, EphemerisError) as exc:
+    except (ConfigError, InputError, EphemerisError, TdmError) as exc:
+        if args.debug:
+            raise
         print(f"slinav-opt: error: {exc}", file=sys.stderr)
         return 2
+    except TruthError as exc:
+        if args.debug:
+            raise
+        print(f"slinav-opt: failed: {exc}", file=sys.stderr)
+        return 1
     except BrokenPipeError:
         return 0
     except KeyboardInterrupt:

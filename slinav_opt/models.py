@@ -22,9 +22,22 @@ from .constants import SOLAR_FLUX_1AU_WPM2, SPEED_OF_LIGHT_MPS, AU_M
 @lru_cache(maxsize=8)
 def read_gravity_csv(path: str, gm_m3ps2: float, radius_m: float) -> forces.GravityField:
     """Normalized C, S from a CSV with columns n,m,C,S ('#' comments)."""
+    from .config import ConfigError
+
     with open(path) as fh:
-        lines = [ln.split(",") for ln in fh if ln.strip() and not ln.startswith("#")]
-    data = np.array([[float(x) for x in ln] for ln in lines if ln[0].strip() != "n"])
+        lines = [(i, ln.split(",")) for i, ln in enumerate(fh, start=1) if ln.strip() and not ln.startswith("#")]
+    rows = []
+    for i, ln in lines:
+        if ln[0].strip() == "n":
+            continue
+        try:
+            row = [float(x) for x in ln]
+        except ValueError:
+            raise ConfigError(f"{path}:{i}: expected n,m,C,S numbers") from None
+        if len(row) != 4 or not all(np.isfinite(row)) or not 0 <= row[1] <= row[0]:
+            raise ConfigError(f"{path}:{i}: expected n,m,C,S with 0 <= m <= n and finite C, S")
+        rows.append(row)
+    data = np.array(rows)
     deg = int(data[:, 0].max())
     c = np.zeros((deg + 1, deg + 1))
     s = np.zeros((deg + 1, deg + 1))
