@@ -201,7 +201,7 @@ def _cmd_compare(args) -> int:
         results[name] = summary
         rows.append((name, est, score))
     out = Path(args.out)
-    report.write_json(out / "summary.json", {"problem": problem.name, "seed": run.seed, "estimators": results})
+    report.write_json(out / "summary.json", {**results, "problem": problem.name, "seed": run.seed, "dsn": run.dsn})
     report.write_text(out / "compare.md", report.format_compare(results))
     report.plot_errors_rtn(out / "errors_rtn.png", rows, sc)
     print(report.format_compare(results))
