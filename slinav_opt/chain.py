@@ -16,6 +16,7 @@ parameter's partials gives d(estimate)/d(p_consider).
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,6 +33,7 @@ class ChainResult:
     rows_used: int
     rows_edited: int
     consider_sens: np.ndarray | None = None  # (n_con, N+1, n) smoothed d(mean)/d(p_consider)
+    smoother_s: float = 0.0
 
 
 def _rows(lin, prob, est_idx, n):
@@ -120,6 +122,7 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
     if not smooth:
         res = ChainResult(mf, Pf, mf, Pf, prefit, nis, used, edited)
         return _with_consider(res, lin, prob, consider, gains, None, est, n, bounds, H) if consider else res
+    t_smooth = time.perf_counter()
     ms, Ps = mf.copy(), Pf.copy()
     G = [None] * N
     for k in range(N - 1, -1, -1):
@@ -129,7 +132,7 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
         ms[k] = mf[k] + Gk @ (ms[k + 1] - mp[k + 1])
         Ps[k] = Pf[k] + Gk @ (Ps[k + 1] - Pp[k + 1]) @ Gk.T
         Ps[k] = 0.5 * (Ps[k] + Ps[k].T)
-    res = ChainResult(ms, Ps, mf, Pf, prefit, nis, used, edited)
+    res = ChainResult(ms, Ps, mf, Pf, prefit, nis, used, edited, smoother_s=time.perf_counter() - t_smooth)
     return _with_consider(res, lin, prob, consider, gains, G, est, n, bounds, H) if consider else res
 
 

@@ -24,7 +24,7 @@ def estimate(prob: odproblem.ODProblem, smoother: bool = True, edit_sigma=None, 
     t0 = time.perf_counter()
     n_int = prob.n_intervals
     x_lin, w_lin, p_lin = prob.x_ref.copy(), np.zeros((n_int, 3)), np.zeros(len(odproblem.PARAMS))
-    timings = {"linearize_s": 0.0, "filter_s": 0.0}
+    timings = {"linearize_s": 0.0, "filter_s": 0.0, "smoother_s": 0.0}
     passes = 0
     while True:
         passes += 1
@@ -33,7 +33,8 @@ def estimate(prob: odproblem.ODProblem, smoother: bool = True, edit_sigma=None, 
         timings["linearize_s"] += time.perf_counter() - t
         t = time.perf_counter()
         res = chain.run(lin, prob, smooth=smoother, edit_sigma=edit_sigma, consider=prob.considered)
-        timings["filter_s"] += time.perf_counter() - t
+        timings["filter_s"] += time.perf_counter() - t - res.smoother_s
+        timings["smoother_s"] += res.smoother_s
         x = lin.x + res.mean[:, :6]
         w = lin.w + res.mean[:-1, 6:9]
         p = lin.p.copy()
