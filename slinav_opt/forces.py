@@ -251,6 +251,30 @@ def dish_lit_fraction(centres, normals, s_dish, depth_m, focal_m):
     return np.where(facing & ~shadowed, 1.0, 0.0)
 
 
+def dish_single_bounce(centres, normals, areas, specular, s_dish, depth_m, focal_m):
+    """Force / pressure (m^2, dish frame, numpy) of sunlight that the dish reflects into itself.
+
+    The plate formula lets specularly reflected light leave for good. Where the
+    reflected ray from a lit facet meets the bowl again, the dish also absorbs
+    that light's momentum (rho_s A cos(theta) along the reflected direction);
+    the second surface's own re-reflection is neglected (rho_s^2 ~ 0.17).
+    """
+    s = np.atleast_2d(s_dish)[:, None, :]  # (N, 1, 3)
+    n = normals[None]
+    cos_t = np.sum(n * s, axis=-1)  # (N, F)
+    refl = -s + 2 * cos_t[..., None] * n  # reflected direction of the incoming -s
+    p = centres[None]
+    a = refl[..., 1] ** 2 + refl[..., 2] ** 2
+    b = 2 * (p[..., 1] * refl[..., 1] + p[..., 2] * refl[..., 2]) - 4 * focal_m * refl[..., 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(a > 1e-15, -b / a, -1.0)
+    x_hit = p[..., 0] + t * refl[..., 0]
+    lit = dish_lit_fraction(centres, normals, s_dish, depth_m, focal_m)
+    hits = (t > 1e-9) & (x_hit >= 0.0) & (x_hit <= depth_m) & (cos_t > 0) & (lit > 0)
+    weight = np.where(hits, specular * areas[None] * cos_t, 0.0)
+    return np.sum(weight[..., None] * refl, axis=1)
+
+
 # ---------------------------------------------------- albedo and IR --
 def sphere_facets(radius_m: float, count: int):
     """Near-uniform facets of a sphere (Fibonacci lattice): centres, normals, areas."""

@@ -118,6 +118,7 @@ class ModelSet:
     plates: forces.PlateModel
     dish: dict
     self_shadowing: bool
+    single_bounce: bool
     thermal_recoil_fraction: float  # 0 = no spacecraft thermal model
     body_facets: int
     albedo: float
@@ -131,7 +132,7 @@ def truth_models(problem) -> ModelSet:
     field = kaula_extension(base, problem.truth.gravity_degree, problem.truth.synthetic_seed)
     t = problem.truth
     plates, dish = plate_model(problem, t.srp.dish_facets_rings, t.srp.dish_facets_sectors, t.srp.optical_perturbation_rel, t.srp.perturbation_seed)
-    return ModelSet("truth", field, plates, dish, t.srp.self_shadowing, t.thermal.recoil_fraction if t.thermal.enabled else 0.0,
+    return ModelSet("truth", field, plates, dish, t.srp.self_shadowing, t.srp.single_bounce, t.thermal.recoil_fraction if t.thermal.enabled else 0.0,
                     t.body_facets, b.albedo, True, _mean_radius(b))
 
 
@@ -141,7 +142,7 @@ def filter_models(problem) -> ModelSet:
     base = read_gravity_csv(str(problem.resolve(b.gravity_file)), b.gm_m3ps2, b.reference_radius_m)
     field = base.truncated(f.gravity_degree).with_gm(b.gm_m3ps2 * (1.0 + f.gm_relative_offset))
     plates, dish = plate_model(problem, problem.spacecraft.dish.rings, problem.spacecraft.dish.sectors)
-    return ModelSet("filter", field, plates, dish, False, 0.0, f.body_facets, b.albedo, f.albedo, _mean_radius(b))
+    return ModelSet("filter", field, plates, dish, False, False, 0.0, f.body_facets, b.albedo, f.albedo, _mean_radius(b))
 
 
 def _mean_radius(bennu) -> float:
@@ -199,6 +200,11 @@ def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, c
             k0, dish = models.dish["first"], models.dish
             lit[:, k0:] = forces.dish_lit_fraction(dish["centres"], dish["normals"], s_sc, dish["depth_m"], dish["focal_m"])
         out["srp"][sl] = np.asarray(srp_fn.map(m)(s_sc.T, p[None, :], lit.T)).T
+        if models.single_bounce:
+            k0, dish = models.dish["first"], models.dish
+            f = forces.dish_single_bounce(dish["centres"], dish["normals"], models.plates.areas_m2[k0:],
+                                          models.plates.specular[k0:], s_sc, dish["depth_m"], dish["focal_m"])
+            out["srp"][sl] += f * (p / models.plates.mass_kg)[:, None]
         if models.thermal_recoil_fraction > 0:
             out["thermal"][sl] = np.asarray(thermal_fn.map(m)(s_sc.T, p[None, :], lit.T, models.thermal_recoil_fraction)).T
         if models.albedo_enabled:

@@ -180,3 +180,14 @@ def test_sphere_facets_area_and_albedo_scale():
         assert abs(e_alb[0] - lambert) / lambert < 0.01
         assert abs(e_ir[0] / e_alb[0] - 0.98 / 0.02) < 1e-9
         assert np.dot(d[0], -r[0] / np.linalg.norm(r)) > 0.9999  # the light comes from Bennu
+
+
+def test_dish_single_bounce_vanishes_on_axis_and_is_bounded():
+    c, n, a = forces.paraboloid_dish(2.1, 0.4, 8, 24)
+    focal = 1.05**2 / (4 * 0.4)
+    spec = np.full(len(a), 0.408)
+    on_axis = forces.dish_single_bounce(c, n, a, spec, np.array([[1.0, 0, 0]]), 0.4, focal)
+    assert np.abs(on_axis).max() == 0.0  # f > depth: rays through the focus leave the bowl
+    oblique = forces.dish_single_bounce(c, n, a, spec, np.array([[0.5, 0.0, math.sqrt(0.75)]]), 0.4, focal)
+    mag = np.linalg.norm(oblique)
+    assert 0.0 < mag < 0.408 * math.pi * 1.05**2
