@@ -182,3 +182,28 @@ def _set_first_value(ls, value):
 
 def test_asd_mapping():
     assert math.isclose(tracking.asd_from_sigma(1e-9, 60.0), 7.745966692e-9, rel_tol=1e-9)
+
+
+def test_doppler_arithmetic_is_exact_to_1e_6_mm_per_s(scen_a):
+    """The cancellation-free Doppler equals the range-difference quotient computed in 50-digit arithmetic."""
+    from decimal import Decimal, getcontext
+
+    getcontext().prec = 50
+    p = scen_a.passes[0]
+    pos = scen_a.truth.position_rel_for(scen_a.eph)
+    t = np.arange(p.start_s + 600, p.start_s + 4200, 600.0)
+    end = tracking.solve_light_time(scen_a.eph, p.station, t, pos)
+    start = tracking.solve_light_time(scen_a.eph, p.station, t - 60.0, pos)
+    ours = tracking.doppler_from_light_times(end, start, pos, 60.0)
+    r_e, r_s = pos(end.x_bounce_s), pos(start.x_bounce_s)
+
+    def n(v):
+        return sum(x * x for x in v).sqrt()
+
+    for i in range(len(t)):
+        a_de = [Decimal(float(x)) + Decimal(float(y)) for x, y in zip(r_e[i], end.d_down_m[i])]
+        a_ue = [Decimal(float(x)) + Decimal(float(y)) for x, y in zip(r_e[i], end.d_up_m[i])]
+        a_ds = [Decimal(float(x)) + Decimal(float(y)) for x, y in zip(r_s[i], start.d_down_m[i])]
+        a_us = [Decimal(float(x)) + Decimal(float(y)) for x, y in zip(r_s[i], start.d_up_m[i])]
+        exact = (n(a_de) + n(a_ue) - n(a_ds) - n(a_us)) / 2 / 60
+        assert abs(ours[i] - float(exact)) < 1e-9
