@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import algebra as al
-from .constants import SPEED_OF_LIGHT_MPS
+from .constants import SPEED_OF_LIGHT_MPS, XBAND_TURNAROUND
 
 RANGE, DOPPLER = 0, 1
 STREAMS = {"range": 11, "doppler": 12, "accelerometer": 13, "initial": 14}
@@ -35,6 +35,17 @@ STREAMS = {"range": 11, "doppler": 12, "accelerometer": 13, "initial": 14}
 def noise_generator(seed: int, stream: str) -> np.random.Generator:
     """Independent, reproducible stream per (profile seed, measurement type)."""
     return np.random.default_rng([seed, STREAMS[stream]])
+
+
+XBAND_UPLINK_HZ = 7188.65e6  # OSIRIS-REx X-band uplink (FACTS.md); downlink = 880/749 of it
+
+
+def doppler_hz_from_mps(range_rate_mps, uplink_hz: float = XBAND_UPLINK_HZ):
+    """Two-way Doppler shift (Hz, positive for a receding spacecraft as a range rate) of a one-way-equivalent range rate.
+
+    df = 2 (dr/dt) / c * f_down with f_down = (880/749) f_up: 0.1 mm/s is 5.63 mHz at X band.
+    """
+    return 2.0 * np.asarray(range_rate_mps) / SPEED_OF_LIGHT_MPS * uplink_hz * XBAND_TURNAROUND
 
 
 def asd_from_sigma(sigma_mps2: float, sample_s: float) -> float:

@@ -207,3 +207,8 @@ def test_doppler_arithmetic_is_exact_to_1e_6_mm_per_s(scen_a):
         a_us = [Decimal(float(x)) + Decimal(float(y)) for x, y in zip(r_s[i], start.d_up_m[i])]
         exact = (n(a_de) + n(a_ue) - n(a_ds) - n(a_us)) / 2 / 60
         assert abs(ours[i] - float(exact)) < 1e-9
+
+
+def test_doppler_in_hz_matches_the_study():
+    """FACTS.md: 0.1 mm/s at X band is 0.00563 Hz."""
+    assert abs(tracking.doppler_hz_from_mps(1e-4) - 0.00563) < 5e-6
