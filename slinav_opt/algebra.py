@@ -30,10 +30,6 @@ def cos(x):
     return ca.cos(x) if is_symbolic(x) else np.cos(x)
 
 
-def atan2(y, x):
-    return ca.atan2(y, x) if is_symbolic(y, x) else np.arctan2(y, x)
-
-
 def fmax(a, b):
     return ca.fmax(a, b) if is_symbolic(a, b) else np.maximum(a, b)
 
@@ -87,11 +83,6 @@ def transpose(m):
     return m.T
 
 
-def row(m, i):
-    """Row i of a matrix as a 3-vector."""
-    return m[i, :].T if is_symbolic(m) else m[i, :]
-
-
 def last_index(v, i):
     """v[..., i] for numpy batches, v[i] for a CasADi vector."""
     return v[i] if is_symbolic(v) else np.asarray(v)[..., i]
@@ -103,10 +94,3 @@ def scale(c, v):
         return c * _ca(v)
     c = np.asarray(c)
     return c[..., None] * v if c.ndim else c * v
-
-
-def clip01(x):
-    """x limited to [0, 1]."""
-    if is_symbolic(x):
-        return ca.fmin(ca.fmax(x, 0), 1)
-    return np.clip(x, 0.0, 1.0)

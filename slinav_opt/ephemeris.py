@@ -122,9 +122,6 @@ class Sampled:
             raise EphemerisError(f"time {lo + self.t_ref:.1f}..{hi + self.t_ref:.1f} outside the sampled span "
                                  f"{self.et_s[0]:.1f}..{self.et_s[-1]:.1f}")
 
-    def __sub__(self, other: "Sampled") -> "Sampled":
-        return Sampled(self.et_s, self.pos_m - other.pos_m, self.vel_mps - other.vel_mps)
-
 
 def _spice_states(target: int, et_s: np.ndarray, center: int, frame: str = "J2000") -> Sampled:
     try:

@@ -9,7 +9,7 @@ gravity-field file named in the problem.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import lru_cache
 
 import casadi as ca
@@ -229,7 +229,3 @@ def _body_sources(r, u_sun, facets, flux, albedo, stride):
         di = np.stack([np.interp(x, idx, d[:, j]) for j in range(3)], axis=1)
         out.append((ei, di / np.linalg.norm(di, axis=1, keepdims=True)))
     return out
-
-
-def with_gm(models: ModelSet, gm_m3ps2: float) -> ModelSet:
-    return replace(models, gravity=models.gravity.with_gm(gm_m3ps2))

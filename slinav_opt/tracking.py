@@ -241,7 +241,7 @@ def simulate(problem, run, eph, truth, passes: list[Pass], seed: int, et_grid) -
     trk = problem.tracking
     kinds, stations, ets, values, sigmas, pnums = [], [], [], [], [], []
     g_rng, g_dop = noise_generator(seed, "range"), noise_generator(seed, "doppler")
-    gain = 0.0 if getattr(run, "noise_free", False) else 1.0
+    gain = 0.0 if run.noise_free else 1.0
     for p in passes:
         t = et_grid(p.start_s + trk.doppler_count_s, p.end_s, trk.cadence_s)
         t = t[eph.elevation_rad(p.station, t) > math.radians(trk.elevation_mask_deg)]

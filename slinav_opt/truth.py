@@ -91,10 +91,6 @@ class Truth:
         return models.ng_accelerations_sc(self.models, self.position(et_s), self.eph.sun_from_bennu(et_s), self.attitude(et_s),
                                           body_light_stride=body_light_stride)
 
-    @property
-    def total_ng_names(self):
-        return ("srp", "albedo", "infrared", "thermal")
-
 
 def _ck_dcm(et_s: float) -> np.ndarray:
     sclk = sp.sce2c(ORX_NAIF_ID, et_s)
