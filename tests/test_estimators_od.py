@@ -13,7 +13,7 @@ def twin_problem(problem):
     """The truth world built from the filter's own models (same field, plates, no thermal, exact Gm)."""
     t = problem.truth.model_copy(update={
         "gravity_degree": problem.filter.gravity_degree, "thermal": problem.truth.thermal.model_copy(update={"enabled": False}),
-        "srp": problem.truth.srp.model_copy(update={"self_shadowing": False, "optical_perturbation_rel": 0.0,
+        "srp": problem.truth.srp.model_copy(update={"self_shadowing": False, "single_bounce": False, "optical_perturbation_rel": 0.0,
                                                      "dish_facets_rings": problem.spacecraft.dish.rings,
                                                      "dish_facets_sectors": problem.spacecraft.dish.sectors}),
         "body_facets": problem.filter.body_facets})
