@@ -294,8 +294,15 @@ def noise_free_delta_v(truth, dv_et_s, acc_cfg) -> np.ndarray:
 
 # ------------------------------------------- computed measurements (CasADi) --
 def _node_position(x, gravity, gm, w_rad, sun, a_ng, tau):
-    a_gm, a_sh, a_sun = gravity(x[:3], w_rad, sun, gm)
-    return taylor_position(x[:3], x[3:6], a_gm + a_sh + a_sun + a_ng, tau)
+    """Third-order Taylor step from a node: jerk = gravity gradient . velocity (the NG part changes slowly)."""
+    import casadi as ca
+
+    r = ca.SX.sym("r", 3)
+    a_gm, a_sh, a_sun = gravity(r, w_rad, sun, gm)
+    g = a_gm + a_sh + a_sun
+    acc = ca.substitute(g, r, x[:3])
+    jerk = ca.mtimes(ca.substitute(ca.jacobian(g, r), r, x[:3]), x[3:6])
+    return taylor_position(x[:3], x[3:6], acc + a_ng, tau) + tau * tau * tau / 6.0 * jerk
 
 
 def range_function(gravity):
@@ -303,7 +310,7 @@ def range_function(gravity):
 
     menv = [tau_s, d_down (3), d_up (3), r_ref_bounce (3), w_rad, sun_eme_m (3), a_ng_eme (3)]: tau is
     the bounce time minus the node time; the position there follows from the node
-    state and its gravity by a second-order Taylor step (|tau| <= 30 s: < 1e-5 m).
+    state, its gravity and gravity gradient by a third-order Taylor step (|tau| <= 30 s: < 1e-7 m).
     The output is range(x) - range(r_ref) formed without cancellation, so that the
     observed-minus-computed of a 1e11 m range carries no rounding that moves with x.
     """

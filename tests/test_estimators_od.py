@@ -40,9 +40,8 @@ def test_twin_experiment_recovers_the_truth(twin):
     """Filter models = truth models, noise-free data, a perturbed start: back to the truth.
 
     The solver starts from the reference propagated from a 1 m / 0.1 mm/s
-    perturbed state; the prior sits on the truth. Over this 30 h arc (one and a
-    bit passes) the error stays below 1 cm (0.5 mm at the start); over the full
-    4-day arc it is 1.2 mm (see the closing note of the batch issue).
+    perturbed state (tens of metres off by the end of the arc); the prior sits
+    on the truth.
     """
     prob, tr = twin
     run = Run(problem=str(PROBLEM_A), arc_duration_h=30.0, noise_free=True, process_noise_sigma_mps2=1e-12)
@@ -55,8 +54,7 @@ def test_twin_experiment_recovers_the_truth(twin):
     start_err = np.linalg.norm(perturbed.x_ref[:, :3] - tr.position(est.et_s), axis=1)
     print(f"twin: start guess off by up to {start_err.max():.1f} m -> error {err[0] * 1e3:.2f} mm at start, {err.max() * 1e3:.2f} mm max")
     assert start_err.max() > 1.0
-    assert err[0] < 1e-3
-    assert err.max() < 1e-2
+    assert err.max() < 1e-3
 
 
 def test_nees_over_20_draws_is_chi_square(twin):
