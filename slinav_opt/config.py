@@ -284,6 +284,14 @@ class CkfSettings(_Frozen):
     edit_sigma: Annotated[float, Field(gt=0)] | None = None
 
 
+class TruthKernels(_Frozen):
+    """Paths relative to the run file."""
+
+    spk: str
+    ck: str
+    sclk: str
+
+
 class Run(_Frozen):
     problem: str = Field(description="problem file, relative to the run file")
     estimator: Literal["batch", "ckf", "ckf+smoother"] = "batch"
@@ -296,13 +304,19 @@ class Run(_Frozen):
     process_noise_sigma_mps2: PositiveFloat = Field(1e-8, description="white stochastic acceleration per interval")
     weights: Weights = Weights()
     noise_free: bool = Field(False, description="simulate observations without noise (twin experiments)")
+    observations_tdm: str | None = Field(None, description="read observations from this CCSDS TDM instead of simulating them")
+    truth_kernels: TruthKernels | None = Field(None, description="take the truth from SPK + CK + SCLK (e.g. NAIF's reconstructed OSIRIS-REx kernels)")
     arc_duration_h: Annotated[float, Field(gt=0)] | None = Field(None, description="truncate the arc (tests, quick looks)")
     batch: BatchSettings = BatchSettings()
     ckf: CkfSettings = CkfSettings()
     source_dir: str = ""
 
     def problem_path(self) -> Path:
-        p = Path(self.problem).expanduser()
+        return self.resolve(self.problem)
+
+    def resolve(self, relative: str) -> Path:
+        """A path named in this run file, relative to its folder."""
+        p = Path(relative).expanduser()
         return p if p.is_absolute() else Path(self.source_dir) / p
 
 
@@ -406,6 +420,12 @@ def load_run(path: str | Path) -> tuple[Run, Problem]:
     """Read a run file and the problem it names."""
     path = Path(path)
     run = _validate(Run, _read_yaml(path), path)
+    named = [("observations_tdm", run.observations_tdm)]
+    if run.truth_kernels is not None:
+        named += [(f"truth_kernels.{k}", getattr(run.truth_kernels, k)) for k in ("spk", "ck", "sclk")]
+    for key, value in named:
+        if value is not None and not run.resolve(value).is_file():
+            raise ConfigError(f"{path}: {key}: file not found: {run.resolve(value)}")
     if "accelerometer" in run.measurements and run.accelerometer_sigma_mps2 is None:
         run = run.model_copy(update={"measurements": tuple(m for m in run.measurements if m != "accelerometer")})
     return run, load_problem(run.problem_path())

@@ -39,13 +39,26 @@ def build(problem, run, progress=None, truth_world: truth.Truth | None = None) -
     if truth_world is None:
         say("sampling ephemerides")
         eph = ephemeris.build_arc_ephemeris(problem, et0, et1)
-        truth_world = truth.simulate(problem, et0, et1, eph, progress=say)
-        say(f"truth propagated in {truth_world.stats['propagation_s']:.1f} s")
+        if run.truth_kernels is not None:
+            k = run.truth_kernels
+            say("reading the truth from SPK + CK")
+            truth_world = truth.read_kernels(problem, run.resolve(k.spk), run.resolve(k.ck), run.resolve(k.sclk), et0, et1, eph)
+        else:
+            truth_world = truth.simulate(problem, et0, et1, eph, progress=say)
+            say(f"truth propagated in {truth_world.stats['propagation_s']:.1f} s")
     eph = truth_world.eph
-    sched = truth_world.schedule or AttitudeSchedule.from_config(problem.attitude, et0, et1)
-    passes = tracking.plan_passes(eph, sched.earth_windows, [s.name for s in problem.stations], problem.tracking.elevation_mask_deg)
-    say(f"simulating {len(passes)} DSN passes and the accelerometer (seed {run.seed})")
-    obs = tracking.simulate(problem, run, eph, truth_world, passes, run.seed, ephemeris.utc_second_grid)
+    if run.observations_tdm is not None:
+        from . import tdm
+
+        say(f"reading observations from {run.observations_tdm}")
+        trk = problem.tracking
+        obs = tdm.read_tdm(run.resolve(run.observations_tdm), [s.name for s in problem.stations], trk.range_sigma_m,
+                           trk.doppler_sigma_mps, run.accelerometer_sigma_mps2)
+    else:
+        sched = truth_world.schedule or AttitudeSchedule.from_config(problem.attitude, et0, et1)
+        passes = tracking.plan_passes(eph, sched.earth_windows, [s.name for s in problem.stations], problem.tracking.elevation_mask_deg)
+        say(f"simulating {len(passes)} DSN passes and the accelerometer (seed {run.seed})")
+        obs = tracking.simulate(problem, run, eph, truth_world, passes, run.seed, ephemeris.utc_second_grid)
     drop = problem.tracking.reduced_drop_passes if run.dsn == "reduced" else ()
     used = obs.select(run.measurements, drop)
     return Scenario(problem, run, et0, et1, eph, truth_world, obs, used)

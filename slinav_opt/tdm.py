@@ -181,6 +181,13 @@ def read_tdm(path, stations, range_sigma_m: float, doppler_sigma_mps: float, dv_
             fail(i, f"{key} outside META or DATA block")
     if state in ("meta", "data", "meta_done"):
         raise TdmError(f"{path}: ends inside a {state.replace('_done', '')} block")
+    pn = np.array(pnums, dtype=int)
+    et_all = np.array(ets)
+    for i, p in enumerate(passes):  # segments without START/STOP_TIME span their data
+        if math.isnan(p.start_s) or math.isnan(p.end_s):
+            sel = et_all[pn == p.number]
+            if sel.size:
+                passes[i] = Pass(p.number, p.station, float(sel.min()), float(sel.max()))
     kind = np.array(kinds, dtype=int)
     et = np.array(ets)
     order = np.lexsort((kind, et)) if len(et) else np.array([], dtype=int)

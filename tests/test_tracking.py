@@ -212,3 +212,23 @@ def test_doppler_arithmetic_is_exact_to_1e_6_mm_per_s(scen_a):
 def test_doppler_in_hz_matches_the_study():
     """FACTS.md: 0.1 mm/s at X band is 0.00563 Hz."""
     assert abs(tracking.doppler_hz_from_mps(1e-4) - 0.00563) < 5e-6
+
+
+def test_run_reads_observations_from_a_tdm(scen_a, problem_a, truth_a_14h, tmp_path):
+    path = tmp_path / "obs.tdm"
+    path.write_text(tdm.format_tdm(scen_a.observations))
+    run = Run(problem=str(PROBLEM_A), seed=5, arc_duration_h=14.0, observations_tdm=str(path))
+    sc = scenario.build(problem_a, run, truth_world=truth_a_14h)
+    assert np.array_equal(sc.used.value, scen_a.used.value) and np.array_equal(sc.used.dv_sc_mps, scen_a.used.dv_sc_mps)
+    assert [p.station for p in sc.used.passes] == [p.station for p in scen_a.used.passes]
+    assert all(abs(a.start_s - b.start_s) < 1e-6 for a, b in zip(sc.used.passes, scen_a.used.passes))
+
+
+def test_run_takes_the_truth_from_kernels(scen_a, problem_a, truth_a_14h, tmp_path):
+    truth.write_kernels(truth_a_14h, tmp_path / "t.bsp", tmp_path / "t.bc", tmp_path / "t.tsc")
+    run = Run(problem=str(PROBLEM_A), seed=5, arc_duration_h=14.0,
+              truth_kernels={"spk": str(tmp_path / "t.bsp"), "ck": str(tmp_path / "t.bc"), "sclk": str(tmp_path / "t.tsc")})
+    sc = scenario.build(problem_a, run)
+    assert sc.truth.schedule is None  # attitude from the CK
+    rng = scen_a.observations.kind == tracking.RANGE
+    assert np.abs(sc.observations.value[rng] - scen_a.observations.value[rng]).max() < 1e-4
