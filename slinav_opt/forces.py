@@ -251,7 +251,7 @@ def dish_lit_fraction(centres, normals, s_dish, depth_m, focal_m):
     return np.where(facing & ~shadowed, 1.0, 0.0)
 
 
-def dish_single_bounce(centres, normals, areas, specular, s_dish, depth_m, focal_m):
+def dish_single_bounce(centres, normals, areas, specular, s_dish, depth_m, focal_m, lit=None):
     """Force / pressure (m^2, dish frame, numpy) of sunlight that the dish reflects into itself.
 
     The plate formula lets specularly reflected light leave for good. Where the
@@ -269,7 +269,8 @@ def dish_single_bounce(centres, normals, areas, specular, s_dish, depth_m, focal
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.where(a > 1e-15, -b / a, -1.0)
     x_hit = p[..., 0] + t * refl[..., 0]
-    lit = dish_lit_fraction(centres, normals, s_dish, depth_m, focal_m)
+    if lit is None:
+        lit = dish_lit_fraction(centres, normals, s_dish, depth_m, focal_m)
     hits = (t > 1e-9) & (x_hit >= 0.0) & (x_hit <= depth_m) & (cos_t > 0) & (lit > 0)
     weight = np.where(hits, specular * areas[None] * cos_t, 0.0)
     return np.sum(weight[..., None] * refl, axis=1)

@@ -203,7 +203,8 @@ def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, c
         if models.single_bounce:
             k0, dish = models.dish["first"], models.dish
             f = forces.dish_single_bounce(dish["centres"], dish["normals"], models.plates.areas_m2[k0:],
-                                          models.plates.specular[k0:], s_sc, dish["depth_m"], dish["focal_m"])
+                                          models.plates.specular[k0:], s_sc, dish["depth_m"], dish["focal_m"],
+                                          lit[:, k0:] if models.self_shadowing else None)
             out["srp"][sl] += f * (p / models.plates.mass_kg)[:, None]
         if models.thermal_recoil_fraction > 0:
             out["thermal"][sl] = np.asarray(thermal_fn.map(m)(s_sc.T, p[None, :], lit.T, models.thermal_recoil_fraction)).T
