@@ -141,7 +141,7 @@ def _solve(prob: odproblem.ODProblem, settings, progress=None) -> Estimate:
     res = chain.run(lin, prob, smooth=True, consider=prob.considered)
     cov = chain.consider_covariance(res, prob)
     cov_s = time.perf_counter() - t
-    resid = postfit_residuals(prob, x, w, p)
+    resid = postfit_residuals(prob, x, w, p, lin)
     est = list(prob.estimated)
     total = time.perf_counter() - t0
     timings = {"build_s": build_s, "ipopt_s": ipopt_s, "covariance_s": cov_s, "total_s": total,

@@ -33,9 +33,12 @@ class Estimate:
         return out
 
 
-def postfit_residuals(prob, x, w, p_full) -> dict:
-    """Whitened residuals (observed - computed) / sigma at an estimate, per measurement type."""
-    lin = odproblem.linearize(prob, x, w, p_full)
+def postfit_residuals(prob, x, w, p_full, lin=None) -> dict:
+    """Whitened residuals (observed - computed) / sigma at an estimate, per measurement type.
+
+    lin: a linearization already made at this estimate, whose residuals are reused.
+    """
+    lin = lin if lin is not None else odproblem.linearize(prob, x, w, p_full)
     out = {}
     for blk, (index, resid, *_rest, sigma, active) in zip(prob.blocks, lin.rows):
         out[blk.name] = {"et_s": blk.et_s, "normalized": resid / sigma, "sigma": sigma, "active": active}
