@@ -68,11 +68,14 @@ def cross(a, b):
 
 
 def norm(a):
-    return ca.norm_2(a) if is_symbolic(a) else np.linalg.norm(a)
+    """Euclidean norm; numpy batches (..., 3) give one norm per row."""
+    return ca.norm_2(a) if is_symbolic(a) else np.linalg.norm(a, axis=-1)
 
 
 def unit(a):
-    return a / norm(a)
+    if is_symbolic(a):
+        return a / norm(a)
+    return a / np.linalg.norm(a, axis=-1, keepdims=True)
 
 
 def mtimes(m, x):

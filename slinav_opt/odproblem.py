@@ -200,7 +200,7 @@ def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes)
                 tau = end.x_bounce_s - x_nodes[k]
                 r_ref = spline(end.x_bounce_s)
                 menv = np.hstack([tau[:, None], end.d_down_m, end.d_up_m, r_ref])
-                offset = tracking.two_way_range_np(r_ref, end.d_down_m, end.d_up_m)
+                offset = tracking.two_way_range_m(r_ref, end.d_down_m, end.d_up_m)
             else:
                 start = tracking.solve_light_time(eph, st, t - obs.doppler_count_s, spline)
                 centre = 0.5 * (end.x_bounce_s + start.x_bounce_s)

@@ -55,7 +55,10 @@ def asd_from_sigma(sigma_mps2: float, sample_s: float) -> float:
 
 # ------------------------------------------------------------ models --
 def two_way_range_m(r_sc_m, d_down_m, d_up_m):
-    """(|r + d_down| + |r + d_up|) / 2, with d = R_bennu(t_bounce) - R_station(t_receive / t_transmit)."""
+    """(|r + d_down| + |r + d_up|) / 2, with d = R_bennu(t_bounce) - R_station(t_receive / t_transmit).
+
+    Works on CasADi vectors and on numpy rows (N, 3) alike.
+    """
     return 0.5 * (al.norm(r_sc_m + d_down_m) + al.norm(r_sc_m + d_up_m))
 
 
@@ -140,20 +143,14 @@ def solve_light_time(eph, station: str, et_receive_s, sc_position_rel, tol_s: fl
             break
     d_down = bennu_b - st_r
     d_up = bennu_b - eph.station_ssb_rel(station, x_t)
-    return LightTime(t_r, x_r, x_b, x_t, d_down, d_up, two_way_range_np(r_b, d_down, d_up))
-
-
-def two_way_range_np(r_sc_m, d_down_m, d_up_m):
-    """Batched numpy form of two_way_range_m over rows."""
-    return 0.5 * (np.linalg.norm(r_sc_m + d_down_m, axis=1) + np.linalg.norm(r_sc_m + d_up_m, axis=1))
+    return LightTime(t_r, x_r, x_b, x_t, d_down, d_up, two_way_range_m(r_b, d_down, d_up))
 
 
 def doppler_from_light_times(lt_end: LightTime, lt_start: LightTime, sc_position_rel, count_s: float):
     """Noise-free Doppler (m/s) from the two light-time solutions of a count."""
     r_e, r_s = sc_position_rel(lt_end.x_bounce_s), sc_position_rel(lt_start.x_bounce_s)
-    diff = np.array([range_difference_m(r_e[i], r_s[i], lt_end.d_down_m[i], lt_end.d_up_m[i],
-                                        lt_end.d_down_m[i] - lt_start.d_down_m[i], lt_end.d_up_m[i] - lt_start.d_up_m[i])
-                     for i in range(len(r_e))])
+    diff = range_difference_m(r_e, r_s, lt_end.d_down_m, lt_end.d_up_m,
+                              lt_end.d_down_m - lt_start.d_down_m, lt_end.d_up_m - lt_start.d_up_m)
     return diff / count_s
 
 
