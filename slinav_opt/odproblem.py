@@ -135,7 +135,7 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
     dcm_eme_from_sc_mid = np.transpose(truth.attitude(mid), (0, 2, 1))
     acc_cfg = problem.accelerometer
     nq = acc_cfg.substeps
-    t_q = (et_nodes[:-1, None] + (np.arange(nq)[None, :] + 0.5) * (h / nq)).ravel()
+    t_q = tracking.quadrature_epochs(et_nodes[:-1], h, nq).ravel()
     dcm_q = truth.attitude(t_q)
     sun_q = eph.sun_from_bennu(t_q)
 

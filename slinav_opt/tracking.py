@@ -239,13 +239,14 @@ def simulate(problem, run, eph, truth, passes: list[Pass], seed: int, et_grid) -
     kinds, stations, ets, values, sigmas, pnums = [], [], [], [], [], []
     g_rng, g_dop = noise_generator(seed, "range"), noise_generator(seed, "doppler")
     gain = 0.0 if run.noise_free else 1.0
+    sc_position_rel = truth.position_rel_for(eph)
     for p in passes:
         t = et_grid(p.start_s + trk.doppler_count_s, p.end_s, trk.cadence_s)
         t = t[eph.elevation_rad(p.station, t) > math.radians(trk.elevation_mask_deg)]
-        lt_end = solve_light_time(eph, p.station, t, truth.position_rel_for(eph))
-        lt_start = solve_light_time(eph, p.station, t - trk.doppler_count_s, truth.position_rel_for(eph))
+        lt_end = solve_light_time(eph, p.station, t, sc_position_rel)
+        lt_start = solve_light_time(eph, p.station, t - trk.doppler_count_s, sc_position_rel)
         rng_true = lt_end.range_m
-        dop_true = doppler_from_light_times(lt_end, lt_start, truth.position_rel_for(eph), trk.doppler_count_s)
+        dop_true = doppler_from_light_times(lt_end, lt_start, sc_position_rel, trk.doppler_count_s)
         n = len(t)
         kinds += [np.full(n, RANGE), np.full(n, DOPPLER)]
         stations += [np.full(n, p.station, dtype=object)] * 2
@@ -264,6 +265,17 @@ def simulate(problem, run, eph, truth, passes: list[Pass], seed: int, et_grid) -
                         dv_t, dv, run.accelerometer_sigma_mps2, trk.doppler_count_s, acc.sample_s, list(passes))
 
 
+def quadrature_epochs(sample_start_s, sample_s: float, substeps: int) -> np.ndarray:
+    """(M, substeps) midpoint epochs of each delta-V sample: one definition for truth and filter."""
+    return np.asarray(sample_start_s)[:, None] + (np.arange(substeps)[None, :] + 0.5) * (sample_s / substeps)
+
+
+def _true_ng_at_quadrature(truth, dv_et_s, acc_cfg) -> np.ndarray:
+    """True non-gravitational acceleration (spacecraft frame) at every quadrature point, (M, substeps, 3)."""
+    t_sub = quadrature_epochs(dv_et_s, acc_cfg.sample_s, acc_cfg.substeps).ravel()
+    return sum(truth.ng_sc(t_sub, body_light_stride=acc_cfg.substeps).values()).reshape(len(dv_et_s), acc_cfg.substeps, 3)
+
+
 def simulate_delta_v(truth, dv_et_s, acc_cfg, sigma_mps2, gen: np.random.Generator) -> np.ndarray:
     """Eq. (3): midpoint sum over substeps of M (a_ng + b + v) dt, spacecraft frame.
 
@@ -271,22 +283,16 @@ def simulate_delta_v(truth, dv_et_s, acc_cfg, sigma_mps2, gen: np.random.Generat
     stream stays aligned across configurations with and without the sensor.
     """
     n_sub = acc_cfg.substeps
-    dt = acc_cfg.sample_s / n_sub
-    t_sub = (dv_et_s[:, None] + (np.arange(n_sub)[None, :] + 0.5) * dt).ravel()
-    a_ng = sum(truth.ng_sc(t_sub, body_light_stride=n_sub).values()).reshape(len(dv_et_s), n_sub, 3)
+    a_ng = _true_ng_at_quadrature(truth, dv_et_s, acc_cfg)
     z = gen.standard_normal((len(dv_et_s), n_sub, 3))
     sigma_sub = (sigma_mps2 or 0.0) * math.sqrt(n_sub)  # per-substep sigma whose sample mean has sigma
-    m = sensor_matrix(acc_cfg)
     meas = a_ng + np.asarray(acc_cfg.bias_mps2) + sigma_sub * z
-    return np.einsum("ij,nkj->ni", m, meas) * dt
+    return np.einsum("ij,nkj->ni", sensor_matrix(acc_cfg), meas) * (acc_cfg.sample_s / n_sub)
 
 
 def noise_free_delta_v(truth, dv_et_s, acc_cfg) -> np.ndarray:
     """The ideal sensor's delta-V over each sample (same quadrature, no errors)."""
-    n_sub = acc_cfg.substeps
-    dt = acc_cfg.sample_s / n_sub
-    t_sub = (dv_et_s[:, None] + (np.arange(n_sub)[None, :] + 0.5) * dt).ravel()
-    return sum(truth.ng_sc(t_sub, body_light_stride=n_sub).values()).reshape(len(dv_et_s), n_sub, 3).sum(axis=1) * dt
+    return _true_ng_at_quadrature(truth, dv_et_s, acc_cfg).sum(axis=1) * (acc_cfg.sample_s / acc_cfg.substeps)
 
 
 # ------------------------------------------- computed measurements (CasADi) --
