@@ -36,29 +36,28 @@ class ChainResult:
     smoother_s: float = 0.0
 
 
-def _rows(lin, prob, est_idx, n):
-    """All measurement rows as (node, H (n,), y, sigma, block, row-in-block, component) sorted by node."""
-    nodes, hs, ys, sig, tag = [], [], [], [], []
-    ne = len(est_idx)
-    for b, (index, resid, Hx, Hw, Hp, sigma, active) in enumerate(lin.rows):
-        m, d = resid.shape
-        for c in range(d):
-            H = np.zeros((m, n))
-            H[:, :6] = Hx[:, c, :]
-            H[:, 6:9] = Hw[:, c, :]
-            if ne:
-                H[:, 9:] = Hp[:, c, list(est_idx)]
-            keep = active
-            nodes.append(index[keep])
-            hs.append(H[keep])
-            ys.append(resid[keep, c])
-            sig.append(sigma[keep, c])
-            tag.append(np.column_stack([np.full(keep.sum(), b), np.flatnonzero(keep), np.full(keep.sum(), c)]))
+def _rows(lin, est_idx, n):
+    """All active measurement rows sorted by node: node, H (R, n), residual, sigma, and the
+    partials w.r.t. all five parameters (R, 5), which consider analysis needs in the same order."""
+    nodes, hs, ys, sig, hp_all = [], [], [], [], []
+    for index, resid, Hx, Hw, Hp, sigma, active in lin.rows:
+        for c in range(resid.shape[1]):
+            H = np.zeros((int(active.sum()), n))
+            H[:, :6] = Hx[active, c, :]
+            H[:, 6:9] = Hw[active, c, :]
+            if est_idx:
+                H[:, 9:] = Hp[active, c][:, est_idx]
+            nodes.append(index[active])
+            hs.append(H)
+            ys.append(resid[active, c])
+            sig.append(sigma[active, c])
+            hp_all.append(Hp[active, c, :])
     if not nodes:
-        return np.zeros(0, int), np.zeros((0, n)), np.zeros(0), np.zeros(0), np.zeros((0, 3), int)
+        return np.zeros(0, int), np.zeros((0, n)), np.zeros(0), np.zeros(0), np.zeros((0, 5))
     nodes = np.concatenate(nodes)
     order = np.argsort(nodes, kind="stable")
-    return nodes[order], np.vstack(hs)[order], np.concatenate(ys)[order], np.concatenate(sig)[order], np.vstack(tag)[order]
+    return (nodes[order], np.vstack(hs)[order], np.concatenate(ys)[order], np.concatenate(sig)[order],
+            np.vstack(hp_all)[order])
 
 
 def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, consider=None) -> ChainResult:
@@ -67,7 +66,7 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
     n = 9 + ne
     N = len(lin.x) - 1
     q = prob.sigma_w**2
-    node, H, y, sig, tag = _rows(lin, prob, est, n)
+    node, H, y, sig, hp_all = _rows(lin, est, n)
     bounds = np.searchsorted(node, np.arange(N + 2))
 
     m0 = np.zeros(n)
@@ -121,7 +120,7 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
         P[6:9, 6:9] += np.diag(q)
     if not smooth:
         res = ChainResult(mf, Pf, mf, Pf, prefit, nis, used, edited)
-        return _with_consider(res, lin, prob, consider, gains, None, est, n, bounds, H) if consider else res
+        return _with_consider(res, lin, consider, gains, None, est, n, hp_all) if consider else res
     t_smooth = time.perf_counter()
     ms, Ps = mf.copy(), Pf.copy()
     G = [None] * N
@@ -133,7 +132,7 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
         Ps[k] = Pf[k] + Gk @ (Ps[k + 1] - Pp[k + 1]) @ Gk.T
         Ps[k] = 0.5 * (Ps[k] + Ps[k].T)
     res = ChainResult(ms, Ps, mf, Pf, prefit, nis, used, edited, smoother_s=time.perf_counter() - t_smooth)
-    return _with_consider(res, lin, prob, consider, gains, G, est, n, bounds, H) if consider else res
+    return _with_consider(res, lin, consider, gains, G, est, n, hp_all) if consider else res
 
 
 def _transition(lin, k, est, n):
@@ -146,13 +145,12 @@ def _transition(lin, k, est, n):
     return F
 
 
-def _with_consider(res, lin, prob, consider, gains, G, est, n, bounds, H):
+def _with_consider(res, lin, consider, gains, G, est, n, hp_all):
     """Sensitivity of the estimate to each considered parameter, through the stored gains."""
     N = len(lin.x) - 1
     sens = []
     for j in consider:
-        # partials of every measurement row and transition w.r.t. p_j, in the chain's row order
-        hp = _row_partials(lin, j)
+        hp = hp_all[:, j]  # partials of every measurement row w.r.t. p_j, in the chain's row order
         mf = np.empty((N + 1, n)); mp = np.empty((N + 1, n))
         m = np.zeros(n)
         for k in range(N + 1):
@@ -175,20 +173,6 @@ def _with_consider(res, lin, prob, consider, gains, G, est, n, bounds, H):
         sens.append(ms)
     res.consider_sens = np.array(sens)
     return res
-
-
-def _row_partials(lin, j):
-    parts = []
-    nodes = []
-    for index, resid, Hx, Hw, Hp, sigma, active in lin.rows:
-        for c in range(resid.shape[1]):
-            parts.append(Hp[active, c, j])
-            nodes.append(index[active])
-    if not parts:
-        return np.zeros(0)
-    nodes = np.concatenate(nodes)
-    order = np.argsort(nodes, kind="stable")
-    return np.concatenate(parts)[order]
 
 
 def consider_covariance(res: ChainResult, prob) -> np.ndarray:
