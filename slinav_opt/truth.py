@@ -101,6 +101,13 @@ def _ck_dcm(et_s: float) -> np.ndarray:
     return np.array(cmat)
 
 
+def _truth_gravity(problem, et_start_s: float):
+    """The truth model set, Bennu's rotation from the arc start, and the truth gravity Function."""
+    mdl = models.truth_models(problem)
+    body = dynamics.BodyFrame.from_config(problem.bennu, et_start_s)
+    return mdl, body, dynamics.gravity_function(mdl.gravity, body, "truth_gravity")
+
+
 def _rhs_factory(grav, body, eph, mdl, schedule, gm):
     def ng_eme(t, r):
         tt = np.array([t])
@@ -124,9 +131,7 @@ def simulate(problem, et_start_s: float, et_end_s: float, eph: ephemeris.ArcEphe
     """Propagate the truth over [et_start_s, et_end_s] and record it on the arc grid."""
     t_wall = time.perf_counter()
     eph = eph or ephemeris.build_arc_ephemeris(problem, et_start_s, et_end_s)
-    mdl = models.truth_models(problem)
-    body = dynamics.BodyFrame.from_config(problem.bennu, et_start_s)
-    grav = dynamics.gravity_function(mdl.gravity, body, "truth_gravity")
+    mdl, body, grav = _truth_gravity(problem, et_start_s)
     schedule = AttitudeSchedule.from_config(problem.attitude, et_start_s, et_end_s)
     gm = problem.bennu.gm_m3ps2
     y0 = terminator_orbit_state(problem.orbit.radius_m, gm, eph.sun_from_bennu(et_start_s),
@@ -241,9 +246,7 @@ def read_kernels(problem, spk_path, ck_path, sclk_path, et_start_s: float, et_en
     except sp.utils.exceptions.SpiceyError as exc:
         raise TruthError(f"SPK does not cover the arc: {exc.short}") from None
     dcm = np.array([_ck_dcm(float(t)) for t in et])
-    mdl = models.truth_models(problem)
-    body = dynamics.BodyFrame.from_config(problem.bennu, et_start_s)
-    grav = dynamics.gravity_function(mdl.gravity, body, "truth_gravity")
+    mdl, body, grav = _truth_gravity(problem, et_start_s)
     sun = eph.sun_from_bennu(et)
     acc = _record_accelerations(grav, body, mdl, et, states[:, :3], sun, dcm, problem.bennu.gm_m3ps2)
     return Truth(et, states[:, :3], states[:, 3:], dcm, np.zeros(len(et), dtype=np.int8), acc, eph, mdl, None,
