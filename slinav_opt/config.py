@@ -17,6 +17,7 @@ one-line message names the file, the key path and what was expected.
 from __future__ import annotations
 
 import difflib
+import itertools
 import json
 from datetime import datetime
 import math
@@ -309,6 +310,9 @@ class Run(_Frozen):
     arc_duration_h: Annotated[float, Field(gt=0)] | None = Field(None, description="truncate the arc (tests, quick looks)")
     batch: BatchSettings = BatchSettings()
     ckf: CkfSettings = CkfSettings()
+    problem_overrides: dict[str, object] = Field(
+        {}, description="keys of the problem file replaced for this run (nested mappings merge), e.g. {truth: {gravity_degree: 3}}"
+    )
     source_dir: str = ""
 
     def problem_path(self) -> Path:
@@ -350,7 +354,14 @@ def _fields_at(model: type[BaseModel], loc: tuple) -> list[str]:
 
 
 def _format(path: Path, model: type[BaseModel], err: ValidationError) -> str:
-    first = err.errors()[0]
+    errors = err.errors()
+    first = errors[0]
+    if first["type"] == "missing":  # a misspelt required key shows up twice: missing, and unknown; name what was typed
+        parent = tuple(first["loc"])[:-1]
+        typo = [e for e in errors if e["type"] == "extra_forbidden" and tuple(e["loc"])[:-1] == parent
+                and difflib.get_close_matches(str(e["loc"][-1]), [str(first["loc"][-1])], n=1)]
+        if typo:
+            first = typo[0]
     loc = tuple(first["loc"])
     where = ".".join(str(x) for x in loc) or "(top level)"
     more = f" (+{err.error_count() - 1} more)" if err.error_count() > 1 else ""
@@ -366,16 +377,60 @@ def _format(path: Path, model: type[BaseModel], err: ValidationError) -> str:
     return f"{path}: {where}: {first['msg']}; got {shown}{more}"
 
 
+class _StrictLoader(yaml.SafeLoader):
+    """SafeLoader that rejects duplicate keys, limits aliases, and reads 1e-9 as a number.
+
+    YAML 1.1 (PyYAML) reads ``1e-9`` (no dot) as a string; every other YAML
+    reader and every user reads it as a number. A duplicate key would
+    otherwise let the last one win silently (a run file switching estimator
+    unnoticed), and unbounded aliases make a few lines expand to gigabytes.
+    """
+
+    max_aliases = 20  # enough for shared blocks; 20 aliases expand to at most ~1.5e3 nodes
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            self._aliases = getattr(self, "_aliases", 0) + 1
+            if self._aliases > self.max_aliases:
+                mark = self.peek_event().start_mark
+                raise yaml.constructor.ConstructorError(None, None, f"more than {self.max_aliases} aliases", mark)
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+_StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    __import__("re").compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
 def _read_yaml(path: Path) -> dict:
     path = Path(path)
     try:
         text = path.read_text()
     except FileNotFoundError:
         raise ConfigError(f"{path}: file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read: {exc}") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{path}: is a folder, not a file") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a text file (expected YAML)") from None
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read: {exc.strerror}") from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.constructor.ConstructorError as exc:
+        where = exc.problem_mark
+        line = f" line {where.line + 1}" if where is not None else ""
+        raise ConfigError(f"{path}:{line}: {exc.problem}") from None
     except yaml.YAMLError as exc:
         where = getattr(exc, "problem_mark", None)
         line = f" line {where.line + 1}" if where is not None else ""
@@ -399,10 +454,29 @@ def _validate(model: type[BaseModel], data: dict, path: Path):
         raise ConfigError(_format(path, model, err)) from None
 
 
-def load_problem(path: str | Path) -> Problem:
-    """Read and validate a problem file; raises ConfigError with a one-line message."""
+def merge(base: dict, overlay: dict) -> dict:
+    """base with overlay's keys replaced; nested mappings merge key by key, everything else is replaced."""
+    out = dict(base)
+    for k, v in overlay.items():
+        out[k] = merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def load_problem(path: str | Path, overrides: dict | None = None) -> Problem:
+    """Read and validate a problem file (with a run's overrides merged in); raises ConfigError with a one-line message."""
     path = Path(path)
-    problem = _validate(Problem, _read_yaml(path), path)
+    data = _read_yaml(path)
+    if overrides:
+        try:
+            problem = _validate(Problem, merge(data, overrides), path)
+        except ConfigError as exc:
+            raise ConfigError(f"{exc} (with the run's problem_overrides)") from None
+    else:
+        problem = _validate(Problem, data, path)
+    return _check_problem(problem, path)
+
+
+def _check_problem(problem: Problem, path: Path) -> Problem:
     for key, value in (("arc.start_utc", problem.arc.start_utc), ("arc.end_utc", problem.arc.end_utc)):
         if not check_utc(value):
             raise ConfigError(f"{path}: {key}: expected an ISO UTC time like 2019-02-08T00:00:00; got {value!r}")
@@ -419,7 +493,11 @@ def load_problem(path: str | Path) -> Problem:
 def load_run(path: str | Path) -> tuple[Run, Problem]:
     """Read a run file and the problem it names."""
     path = Path(path)
-    run = _validate(Run, _read_yaml(path), path)
+    return resolve_run(_validate(Run, _read_yaml(path), path), path)
+
+
+def resolve_run(run: Run, path: Path) -> tuple[Run, Problem]:
+    """Check a validated run's files and load its problem (path: where the run came from, for messages)."""
     named = [("observations_tdm", run.observations_tdm)]
     if run.truth_kernels is not None:
         named += [(f"truth_kernels.{k}", getattr(run.truth_kernels, k)) for k in ("spk", "ck", "sclk")]
@@ -428,4 +506,90 @@ def load_run(path: str | Path) -> tuple[Run, Problem]:
             raise ConfigError(f"{path}: {key}: file not found: {run.resolve(value)}")
     if "accelerometer" in run.measurements and run.accelerometer_sigma_mps2 is None:
         run = run.model_copy(update={"measurements": tuple(m for m in run.measurements if m != "accelerometer")})
-    return run, load_problem(run.problem_path())
+    return run, load_problem(run.problem_path(), run.problem_overrides)
+
+
+# ------------------------------------------------------------------ study --
+class Study(_Frozen):
+    """A study file: a base run file crossed with axes of run-file keys, variants and Monte Carlo profiles.
+
+    axes: run-file keys (dotted for nested ones, e.g. ``batch.estimate``) ->
+    the values to cross; every combination is one cell. variants: named
+    overlays of the run file (one more axis, column ``variant``). Profile k
+    runs seed k (1..profiles): the same noise and initial-error draws in
+    every cell.
+    """
+
+    base: str = Field(description="run file, relative to the study file")
+    profiles: Annotated[int, Field(ge=1, le=10000)] = 10
+    axes: dict[str, tuple[object, ...]] = {}
+    variants: dict[str, dict[str, object]] = {}
+    hours: Annotated[float, Field(gt=0)] | None = Field(None, description="limit every run to the first HOURS of its arc")
+    report: Literal["none", "table6", "budget", "estimators"] = Field(
+        "none", description="extra tables and figures: table6 (beside the paper's Table 6), budget (error budget), estimators"
+    )
+    source_dir: str = ""
+
+    @model_validator(mode="after")
+    def _axes_not_empty(self):
+        for k, v in self.axes.items():
+            if not v:
+                raise ValueError(f"axis {k!r} has no values")
+            if k in ("seed", "source_dir"):
+                raise ValueError(f"axis {k!r}: seeds come from 'profiles'")
+        return self
+
+
+PATH_KEYS = ("problem", "observations_tdm")
+
+
+def _dotted(key: str, value) -> dict:
+    out = value
+    for part in reversed(key.split(".")):
+        out = {part: out}
+    return out
+
+
+def _absolute_paths(overlay: dict, folder: Path) -> dict:
+    """Paths named in an overlay are relative to the file that wrote them: make them absolute."""
+    out = dict(overlay)
+    for k in PATH_KEYS:
+        if isinstance(out.get(k), str):
+            out[k] = str((folder / out[k]).resolve()) if not Path(out[k]).is_absolute() else out[k]
+    return out
+
+
+def load_study(path: str | Path):
+    """Read a study file and expand it: (study, [(labels, run, problem)]) for every cell, profile 1 only.
+
+    Every cell's run is validated like a run file: a bad axis key or value
+    gives one line naming the study file and the key.
+    """
+    path = Path(path)
+    study = _validate(Study, _read_yaml(path), path)
+    folder = Path(study.source_dir)
+    base_path = (folder / study.base).resolve()
+    base = _read_yaml(base_path)
+    if "source_dir" in base:
+        raise ConfigError(f"{base_path}: source_dir: set by the loader, not allowed in files")
+    variants = study.variants or {"": {}}
+
+    names = list(study.axes)
+    cells = []
+    for vname, overlay in variants.items():
+        for combo in itertools.product(*(study.axes[k] for k in names)):
+            data = merge(base, _absolute_paths(overlay, folder))
+            for key, value in zip(names, combo):
+                data = merge(data, _absolute_paths(_dotted(key, value), folder))
+            if study.hours is not None:
+                data["arc_duration_h"] = study.hours
+            where = f"variants.{vname}" if vname else "axes"
+            label = ", ".join(f"{k}={v}" for k, v in zip(names, combo))
+            try:
+                run = _validate(Run, {**data, "seed": 1}, base_path)
+                run, problem = resolve_run(run, base_path)
+            except ConfigError as exc:
+                raise ConfigError(f"{path}: {where} ({label}): {exc}") from None
+            labels = {"variant": vname, **dict(zip(names, combo))}
+            cells.append((labels, run, problem))
+    return study, cells

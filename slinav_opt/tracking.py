@@ -227,42 +227,92 @@ class Observations:
         return out
 
 
-def simulate(problem, run, eph, truth, passes: list[Pass], seed: int, et_grid) -> Observations:
-    """Noise-bearing DSN and accelerometer observations along a truth.
+@dataclass(frozen=True)
+class CleanObservables:
+    """Noise-free observables along a truth: what every Monte Carlo profile shares.
 
-    et_grid(start, end, step) gives measurement epochs that are whole UTC
-    seconds (so TDM files reproduce them exactly). Noise is drawn for the full
-    schedule from per-type streams of ``seed``: dropping passes or changing a
-    sigma leaves every other realization unchanged.
+    Computing them (light time for every DSN point, the true non-gravitational
+    acceleration at every accelerometer quadrature point) is the expensive part
+    of a simulation; the noise of a profile is added by :func:`add_noise`.
     """
+
+    passes: tuple
+    kind: np.ndarray
+    station: np.ndarray
+    et_s: np.ndarray
+    value: np.ndarray  # noise-free range (m) or range rate (m/s)
+    pass_number: np.ndarray
+    counts_per_pass: tuple  # points per pass (range and Doppler each), in pass order
+    dv_et_s: np.ndarray
+    ng_sum_sc_mps2: np.ndarray  # (M, 3) sum over the quadrature points of the true NG acceleration
+
+
+def clean_observables(problem, eph, truth, passes: list[Pass], et_grid) -> CleanObservables:
+    """Noise-free range, Doppler and accelerometer inputs for the planned passes (see simulate)."""
     trk = problem.tracking
-    kinds, stations, ets, values, sigmas, pnums = [], [], [], [], [], []
-    g_rng, g_dop = noise_generator(seed, "range"), noise_generator(seed, "doppler")
-    gain = 0.0 if run.noise_free else 1.0
+    kinds, stations, ets, values, pnums, counts = [], [], [], [], [], []
     sc_position_rel = truth.position_rel_for(eph)
     for p in passes:
         t = et_grid(p.start_s + trk.doppler_count_s, p.end_s, trk.cadence_s)
         t = t[eph.elevation_rad(p.station, t) > math.radians(trk.elevation_mask_deg)]
         lt_end = solve_light_time(eph, p.station, t, sc_position_rel)
         lt_start = solve_light_time(eph, p.station, t - trk.doppler_count_s, sc_position_rel)
-        rng_true = lt_end.range_m
-        dop_true = doppler_from_light_times(lt_end, lt_start, sc_position_rel, trk.doppler_count_s)
         n = len(t)
         kinds += [np.full(n, RANGE), np.full(n, DOPPLER)]
         stations += [np.full(n, p.station, dtype=object)] * 2
         ets += [t, t]
-        values += [rng_true + gain * trk.range_sigma_m * g_rng.standard_normal(n),
-                   dop_true + gain * trk.doppler_sigma_mps * g_dop.standard_normal(n)]
-        sigmas += [np.full(n, trk.range_sigma_m), np.full(n, trk.doppler_sigma_mps)]
+        values += [lt_end.range_m, doppler_from_light_times(lt_end, lt_start, sc_position_rel, trk.doppler_count_s)]
         pnums += [np.full(n, p.number)] * 2
+        counts.append(n)
     acc = problem.accelerometer
     t0, t1 = truth.et_s[0], truth.et_s[-1]
     dv_t = et_grid(t0, t1 - acc.sample_s, acc.sample_s)
-    dv = simulate_delta_v(truth, dv_t, acc, None if gain == 0 else run.accelerometer_sigma_mps2, noise_generator(seed, "accelerometer"))
-    order = np.lexsort((np.concatenate(kinds), np.concatenate(ets))) if kinds else np.array([], dtype=int)
-    cat = (lambda xs, dt=float: np.concatenate(xs)[order] if xs else np.array([], dtype=dt))
-    return Observations(cat(kinds, int), cat(stations, object), cat(ets), cat(values), cat(sigmas), cat(pnums, int),
-                        dv_t, dv, run.accelerometer_sigma_mps2, trk.doppler_count_s, acc.sample_s, list(passes))
+    cat = (lambda xs, dt=float: np.concatenate(xs) if xs else np.array([], dtype=dt))
+    return CleanObservables(tuple(passes), cat(kinds, int), cat(stations, object), cat(ets), cat(values), cat(pnums, int),
+                            tuple(counts), dv_t, _true_ng_at_quadrature(truth, dv_t, acc).sum(axis=1))
+
+
+def clean_key(problem) -> str:
+    """What the noise-free observables depend on beyond the truth itself (the cache key of a truth's memo)."""
+    trk, acc = problem.tracking, problem.accelerometer
+    return repr((trk.elevation_mask_deg, trk.cadence_s, trk.doppler_count_s, acc.sample_s, acc.substeps))
+
+
+def simulate(problem, run, eph, truth, passes: list[Pass], seed: int, et_grid) -> Observations:
+    """Noise-bearing DSN and accelerometer observations along a truth.
+
+    et_grid(start, end, step) gives measurement epochs that are whole UTC
+    seconds (so TDM files reproduce them exactly). Noise is drawn for the full
+    schedule from per-type streams of ``seed``: dropping passes or changing a
+    sigma leaves every other realization unchanged. The noise-free part is
+    computed once per truth and kept in ``truth.memo``.
+    """
+    key = ("clean_observables", clean_key(problem), tuple(passes))
+    clean = truth.memo.get(key)
+    if clean is None:
+        clean = truth.memo[key] = clean_observables(problem, eph, truth, passes, et_grid)
+    return add_noise(problem, run, clean, seed)
+
+
+def add_noise(problem, run, clean: CleanObservables, seed: int) -> Observations:
+    """One Monte Carlo profile: the seed's range, Doppler and accelerometer noise on the clean observables."""
+    trk, acc = problem.tracking, problem.accelerometer
+    g_rng, g_dop = noise_generator(seed, "range"), noise_generator(seed, "doppler")
+    gain = 0.0 if run.noise_free else 1.0
+    noise = np.empty(len(clean.kind))
+    sigma = np.where(clean.kind == RANGE, trk.range_sigma_m, trk.doppler_sigma_mps)
+    off = 0
+    for n in clean.counts_per_pass:  # the draw order of the streams: pass by pass
+        noise[off : off + n] = trk.range_sigma_m * g_rng.standard_normal(n)
+        noise[off + n : off + 2 * n] = trk.doppler_sigma_mps * g_dop.standard_normal(n)
+        off += 2 * n
+    values = clean.value + gain * noise
+    order = np.lexsort((clean.kind, clean.et_s)) if len(clean.kind) else np.array([], dtype=int)
+    dv = delta_v_from_sums(clean.ng_sum_sc_mps2, acc, None if gain == 0 else run.accelerometer_sigma_mps2,
+                           noise_generator(seed, "accelerometer"))
+    return Observations(clean.kind[order], clean.station[order], clean.et_s[order], values[order], sigma[order],
+                        clean.pass_number[order], clean.dv_et_s, dv, run.accelerometer_sigma_mps2, trk.doppler_count_s,
+                        acc.sample_s, list(clean.passes))
 
 
 def quadrature_epochs(sample_start_s, sample_s: float, substeps: int) -> np.ndarray:
@@ -276,18 +326,18 @@ def _true_ng_at_quadrature(truth, dv_et_s, acc_cfg) -> np.ndarray:
     return sum(truth.ng_sc(t_sub, body_light_stride=acc_cfg.substeps).values()).reshape(len(dv_et_s), acc_cfg.substeps, 3)
 
 
-def simulate_delta_v(truth, dv_et_s, acc_cfg, sigma_mps2, gen: np.random.Generator) -> np.ndarray:
-    """Eq. (3): midpoint sum over substeps of M (a_ng + b + v) dt, spacecraft frame.
+def delta_v_from_sums(ng_sum_sc_mps2, acc_cfg, sigma_mps2, gen: np.random.Generator) -> np.ndarray:
+    """Eq. (3) from the quadrature sum of the true NG acceleration: M (sum a_ng + n b + sum v) dt.
 
+    The sensor model is linear, so the sum over substeps can be taken first.
     Noise is drawn as standard normals even when sigma is None, so that the
     stream stays aligned across configurations with and without the sensor.
     """
     n_sub = acc_cfg.substeps
-    a_ng = _true_ng_at_quadrature(truth, dv_et_s, acc_cfg)
-    z = gen.standard_normal((len(dv_et_s), n_sub, 3))
+    z = gen.standard_normal((len(ng_sum_sc_mps2), n_sub, 3)).sum(axis=1)
     sigma_sub = (sigma_mps2 or 0.0) * math.sqrt(n_sub)  # per-substep sigma whose sample mean has sigma
-    meas = a_ng + np.asarray(acc_cfg.bias_mps2) + sigma_sub * z
-    return np.einsum("ij,nkj->ni", sensor_matrix(acc_cfg), meas) * (acc_cfg.sample_s / n_sub)
+    meas = ng_sum_sc_mps2 + n_sub * np.asarray(acc_cfg.bias_mps2) + sigma_sub * z
+    return meas @ sensor_matrix(acc_cfg).T * (acc_cfg.sample_s / n_sub)
 
 
 def noise_free_delta_v(truth, dv_et_s, acc_cfg) -> np.ndarray:

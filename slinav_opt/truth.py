@@ -59,6 +59,7 @@ class Truth:
     schedule: AttitudeSchedule | None
     stats: dict = field(default_factory=dict)
     ck_source: tuple | None = None  # (sclk path, ck path) when the attitude comes from a CK
+    memo: dict = field(default_factory=dict)  # derived products shared by every profile (noise-free observables)
 
     def _spline(self):
         if not hasattr(self, "_sp"):

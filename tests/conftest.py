@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 import pytest
+
+# the truth-world cache of this test session: fresh, never the user's ~/.cache
+os.environ["SLINAV_CACHE"] = tempfile.mkdtemp(prefix="slinav-test-cache-")
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("SLINAV_SHARED", ROOT.parent / "shared"))
