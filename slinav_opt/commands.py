@@ -139,40 +139,20 @@ def _args_run(p):
     p.add_argument("--seed", type=int, default=None, help="Monte Carlo profile seed (overrides the config's)")
 
 
-def solve(prob, run, estimator: str):
-    """Run one estimator on an OD problem."""
-    from . import batch, kalman
-
-    if estimator == "batch":
-        return batch.estimate(prob, run.batch, progress)
-    return kalman.estimate(prob, smoother=estimator == "ckf+smoother", edit_sigma=run.ckf.edit_sigma,
-                           extended=run.ckf.extended, progress=progress)
-
-
-def summarize(est, sc) -> dict:
-    from . import metrics
-
-    s = metrics.score(est, sc.truth, sc.used.passes, sc.problem.tracking.score_from_pass)
-    return {
-        "estimator": est.estimator, "converged": bool(est.converged), "iterations": int(est.iterations),
-        "solve_time_s": float(est.solve_time_s), "timings": est.timings, "message": est.message,
-        "rms_rtn_m": s["rms_rtn_m"], "nees_mean": s["nees_mean"], "within_3sigma_fraction": s["within_3sigma_fraction"],
-        "residual_rms_sigma": est.residual_rms_sigma(), "params": est.params,
-    }, s
-
-
 def _prepare(args):
     """Run config (with --seed/--hours applied), its scenario and its OD problem."""
-    from . import odproblem, scenario
+    from . import runner
 
     run, problem = _load_problem_and_run(None, args.config, args.seed, args.hours)
-    sc = scenario.build(problem, run, progress)
-    return run, problem, sc, odproblem.build(sc, progress)
+    sc, prob = runner.prepare(problem, run, progress)
+    return run, problem, sc, prob
 
 
 def _cmd_run(args) -> int:
+    from .runner import solve, summarize
+
     run, problem, sc, prob = _prepare(args)
-    est = solve(prob, run, run.estimator)
+    est = solve(prob, run, run.estimator, progress)
     out = Path(args.out)
     summary, score = summarize(est, sc)
     summary.update({"problem": problem.name, "config": str(args.config), "seed": run.seed, "dsn": run.dsn,
@@ -193,10 +173,12 @@ COMMANDS["run"] = ("simulate observations and estimate the arc with the configur
 
 # --------------------------------------------------------------- compare --
 def _cmd_compare(args) -> int:
+    from .runner import solve, summarize
+
     run, problem, sc, prob = _prepare(args)
     results, rows = {}, []
     for name in ("batch", "ckf", "ckf+smoother"):
-        est = solve(prob, run, name)
+        est = solve(prob, run, name, progress)
         summary, score = summarize(est, sc)
         results[name] = summary
         rows.append((name, est, score))
@@ -209,3 +191,56 @@ def _cmd_compare(args) -> int:
 
 
 COMMANDS["compare"] = ("batch, CKF and CKF+smoother on identical observations: table and overlay plot", _args_run, _cmd_compare)
+
+
+# ----------------------------------------------------------------- study --
+def _args_study(p):
+    p.add_argument("study", help="study file, e.g. configs/table6.yaml")
+    p.add_argument("--out", required=True, help="output folder (runs/ inside it makes the study resumable)")
+    p.add_argument("--workers", type=int, default=None, help="Dask worker processes (default: one per core; 1 = in-process)")
+    p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--profiles", type=int, default=None, help="Monte Carlo profiles (seeds 1..N), overrides the study's")
+    p.add_argument("--hours", type=float, default=None, help="only the first HOURS of every arc (quick looks)")
+    p.add_argument("--cache", default=None, help="truth-world cache folder (default $SLINAV_CACHE or ~/.cache/slinav_opt)")
+    p.add_argument("--retry-failed", action="store_true", help="run again the runs recorded as failed")
+
+
+def _cmd_study(args) -> int:
+    import math
+
+    from . import study
+    from .cli import InputError
+
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers: must be at least 1; got {args.workers}")
+    if args.workers is not None and args.scheduler:
+        raise InputError("--workers and --scheduler: give one or the other")
+    if args.profiles is not None and args.profiles < 1:
+        raise InputError(f"--profiles: must be at least 1; got {args.profiles}")
+    if args.hours is not None and not (math.isfinite(args.hours) and args.hours > 0):
+        raise InputError(f"--hours: must be a positive number of hours; got {args.hours}")
+    t0 = time.perf_counter()
+    st, specs = study.expand(args.study, args.profiles, args.hours)
+    out = Path(args.out)
+    runs_dir = out / "runs"
+    done = study.load_records(runs_dir, specs, args.retry_failed)
+    cache_dir = str(Path(args.cache).resolve()) if args.cache else None
+    records = study.execute(specs, lambda rec, ser: report.write_run_record(runs_dir, rec, ser), done,
+                            args.workers, args.scheduler, cache_dir, progress)
+    rows = study.run_rows(st, specs, records)
+    cells = study.cell_rows(st, rows)
+    summary = study.summary(st, specs, records, time.perf_counter() - t0)
+    summary["cells"] = len(cells)
+    report.write_csv(out / "runs.csv", rows)
+    report.write_csv(out / "cells.csv", cells)
+    report.write_json(out / "summary.json", summary)
+    report.write_study_extras(out, st, specs, records, cells)
+    print(report.format_cells(cells))
+    print(f"{summary['finished']} runs ({summary['failed']} failed) in {summary['cells']} cells; wrote {out}/runs.csv, cells.csv, summary.json")
+    for f in summary["failures"][:10]:
+        print(f"  failed: {f['labels']}: {f['reason']}", file=sys.stderr)
+    return 0 if summary["failed"] == 0 else 3
+
+
+COMMANDS["study"] = ("run a study file: cells x variants x Monte Carlo profiles, resumable, in-process or on Dask",
+                     _args_study, _cmd_study)

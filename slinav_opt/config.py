@@ -514,19 +514,20 @@ class Study(_Frozen):
     """A study file: a base run file crossed with axes of run-file keys, variants and Monte Carlo profiles.
 
     axes: run-file keys (dotted for nested ones, e.g. ``batch.estimate``) ->
-    the values to cross; every combination is one cell. variants: named
-    overlays of the run file (one more axis, column ``variant``). Profile k
-    runs seed k (1..profiles): the same noise and initial-error draws in
-    every cell.
+    the values to cross; or an axis name -> {label: overlay of run-file
+    keys} when one axis value sets several keys (an orbit and its process
+    noise). Every combination is one cell. variants: named overlays of the
+    run file (one more axis, column ``variant``). Profile k runs seed k
+    (1..profiles): the same noise and initial-error draws in every cell.
     """
 
     base: str = Field(description="run file, relative to the study file")
     profiles: Annotated[int, Field(ge=1, le=10000)] = 10
-    axes: dict[str, tuple[object, ...]] = {}
+    axes: dict[str, tuple[object, ...] | dict[str, dict[str, object]]] = {}
     variants: dict[str, dict[str, object]] = {}
     hours: Annotated[float, Field(gt=0)] | None = Field(None, description="limit every run to the first HOURS of its arc")
-    report: Literal["none", "table6", "budget", "estimators"] = Field(
-        "none", description="extra tables and figures: table6 (beside the paper's Table 6), budget (error budget), estimators"
+    report: Literal["none", "table6"] = Field(
+        "none", description="extra tables and figures: table6 (our cells beside the paper's Table 6)"
     )
     source_dir: str = ""
 
@@ -580,7 +581,9 @@ def load_study(path: str | Path):
         for combo in itertools.product(*(study.axes[k] for k in names)):
             data = merge(base, _absolute_paths(overlay, folder))
             for key, value in zip(names, combo):
-                data = merge(data, _absolute_paths(_dotted(key, value), folder))
+                named = study.axes[key]
+                layer = named[value] if isinstance(named, dict) else _dotted(key, value)
+                data = merge(data, _absolute_paths(layer, folder))
             if study.hours is not None:
                 data["arc_duration_h"] = study.hours
             where = f"variants.{vname}" if vname else "axes"

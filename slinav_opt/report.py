@@ -57,6 +57,28 @@ def write_npz(path, **arrays) -> Path:
     return _atomic_write(path, lambda fh: np.savez_compressed(fh, **arrays))
 
 
+def write_csv(path, rows: list[dict]) -> Path:
+    """Rows of dicts as CSV (columns in the first row's order); floats keep every digit."""
+    import csv
+    import io
+
+    buf = io.StringIO()
+    if rows:
+        w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
+    return write_text(path, buf.getvalue())
+
+
+def write_run_record(runs_dir, record: dict, series: dict) -> None:
+    """One study run: runs/<id>.npz (histories, written first) and runs/<id>.json (the record that marks it done)."""
+    runs_dir = Path(runs_dir)
+    if series:
+        write_npz(runs_dir / f"{record['run_id']}.npz", **series)
+    write_json(runs_dir / f"{record['run_id']}.json", record)
+
+
 def save_figure(fig, path) -> Path:
     import matplotlib.pyplot as plt
 
@@ -227,3 +249,36 @@ def format_compare(results: dict) -> str:
         lines.append(f"| {name} | {s['converged']} | {r[0]:.2f} | {r[1]:.2f} | {r[2]:.2f} | {s['nees_mean']:.2f} | "
                      f"{s['solve_time_s']:.2f} | {res} |")
     return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------- studies --
+def _fmt(v, digits=2):
+    if isinstance(v, float):
+        return f"{v:.{digits}f}" if v == 0 or abs(v) >= 0.01 else f"{v:.3g}"
+    return "" if v is None else str(v)
+
+
+def format_cells(cells: list[dict]) -> str:
+    """cells.csv as a markdown table (RMS in metres)."""
+    if not cells:
+        return "(no cells)"
+    cols = list(cells[0])
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for c in cells:
+        lines.append("| " + " | ".join(_fmt(c[k], 3 if k == "within_3sigma_fraction" else 2) for k in cols) + " |")
+    return "\n".join(lines)
+
+
+def write_study_extras(out, study, specs, records, cells) -> None:
+    """The study's own report (study.report): table6, budget or estimators; nothing for 'none'."""
+    from . import studyreport
+
+    writer = {"table6": studyreport.table6}.get(study.report)
+    if writer is not None:
+        for name, content in writer(out, study, specs, records, cells).items():
+            if isinstance(content, str):
+                write_text(Path(out) / name, content)
+            elif isinstance(content, list):
+                write_csv(Path(out) / name, content)
+            else:
+                save_figure(content, Path(out) / name)
