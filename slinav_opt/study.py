@@ -259,6 +259,7 @@ def _distinct_truths(todo):
 
 def _execute_dask(todo, finish, workers, scheduler, cache_dir, say):
     import logging
+    import warnings
 
     from dask.distributed import Client, LocalCluster, as_completed
 
@@ -266,8 +267,10 @@ def _execute_dask(todo, finish, workers, scheduler, cache_dir, say):
     if scheduler is None:
         n = workers or os.cpu_count() or 1
         say(f"starting a local Dask cluster: {n} single-threaded worker processes")
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs=logging.ERROR)
+        with warnings.catch_warnings():  # "port 8787 in use, using another": expected beside another cluster
+            warnings.filterwarnings("ignore", message="Port .* is already in use")
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster)
     else:
         say(f"connecting to the Dask scheduler at {scheduler}")

@@ -1,0 +1,156 @@
+"""The study runner: expansion and validation, shared realizations across cells, resume after a kill, Dask."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from slinav_opt import cli, report, scenario, study
+from slinav_opt.config import ConfigError
+from conftest import ROOT
+
+HOURS = 12.0  # the first DSN pass of Orbit A is 4-9 h into the arc
+
+
+def _study(tmp_path, name="s.yaml", **extra):
+    data = {"base": str(ROOT / "configs" / "orbit_a_ckf.yaml"), "profiles": 2, "hours": HOURS,
+            "axes": {"accelerometer_sigma_mps2": [None, 1.0e-9], "estimator": ["batch", "ckf"]}}
+    data.update(extra)
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_expansion_order_seeds_and_groups(tmp_path):
+    st, specs = study.expand(_study(tmp_path))
+    assert len(specs) == 2 * 2 * 2
+    assert [s.labels["seed"] for s in specs[:2]] == [1, 2]
+    dsn_only = [s for s in specs if s.labels["accelerometer_sigma_mps2"] is None]
+    assert all("accelerometer" not in s.run.measurements for s in dsn_only)
+    assert all(s.run.arc_duration_h == HOURS for s in specs)
+    # runs differing only in the estimator share a group (one scenario, one OD problem)
+    gs = study.groups(specs)
+    assert len(gs) == 4 and all({s.labels["estimator"] for s in g} == {"batch", "ckf"} for g in gs)
+    # identity is content: the same study elsewhere gives the same run ids
+    other = tmp_path / "elsewhere"
+    other.mkdir()
+    assert [s.run_id for s in study.expand(_study(other))[1]] == [s.run_id for s in specs]
+
+
+@pytest.mark.parametrize("extra, needle", [
+    ({"axes": {"acelerometer_sigma_mps2": [1e-9]}}, "acelerometer_sigma_mps2"),
+    ({"axes": {"dsn": ["partial"]}}, "dsn"),
+    ({"axes": {"seed": [1, 2]}}, "seed"),
+    ({"profiles": 0}, "profiles"),
+    ({"variants": {"x": {"batch": {"hessain": "exact"}}}}, "hessain"),
+    ({"base": "missing.yaml"}, "missing.yaml"),
+    ({"axes": {"dsn": ["full", "full"]}}, "same run"),
+])
+def test_bad_study_is_one_line_exit_2(tmp_path, capsys, extra, needle):
+    path = _study(tmp_path, **extra)
+    code = cli.main(["study", str(path), "--out", str(tmp_path / "out"), "--workers", "1"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert len(err.splitlines()) == 1 and needle in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_named_axis_sets_several_keys(tmp_path):
+    axes = {"orbit": {"A": {"problem": str(ROOT / "problems" / "orex_orbit_a.yaml"), "process_noise_sigma_mps2": 1e-8},
+                      "B": {"problem": "../problems/orex_orbit_b.yaml", "process_noise_sigma_mps2": 5e-9}}}
+    (tmp_path / "configs").mkdir()
+    path = _study(tmp_path / "configs", axes=axes, profiles=1)
+    (tmp_path / "problems").mkdir()
+    for f in ("orex_orbit_b.yaml",):
+        (tmp_path / "problems" / f).write_text((ROOT / "problems" / f).read_text())
+    (tmp_path / "problems" / "data").symlink_to(ROOT / "problems" / "data")
+    _, specs = study.expand(path)
+    by = {s.labels["orbit"]: s for s in specs}
+    assert by["A"].problem.name == "orex_orbit_a" and by["B"].problem.name == "orex_orbit_b"
+    assert by["A"].run.process_noise_sigma_mps2 == 1e-8 and by["B"].run.process_noise_sigma_mps2 == 5e-9
+
+
+def test_profile_draws_are_shared_across_cells(tmp_path):
+    """Profile k: the same initial-error and noise realizations in every cell (two accelerometer grades)."""
+    from slinav_opt import odproblem, tracking
+
+    _, specs = study.expand(_study(tmp_path, axes={"accelerometer_sigma_mps2": [1e-8, 1e-9]}, profiles=1))
+    coarse, fine = (scenario.build(s.problem, s.run) for s in specs)
+    assert coarse.truth is fine.truth  # one truth world, from the cache
+    np.testing.assert_array_equal(coarse.observations.value, fine.observations.value)
+    clean = tracking.noise_free_delta_v(coarse.truth, coarse.used.dv_et_s, coarse.problem.accelerometer)
+    noise_coarse, noise_fine = coarse.used.dv_sc_mps - clean, fine.used.dv_sc_mps - clean
+    np.testing.assert_allclose(noise_coarse, 10 * noise_fine, rtol=1e-6, atol=1e-18)
+    assert np.std(noise_fine) > 0
+    p_coarse, p_fine = odproblem.build(coarse), odproblem.build(fine)
+    np.testing.assert_array_equal(p_coarse.x0_prior, p_fine.x0_prior)
+
+
+TIMES = ("solve_time_s", "mean_solve_time_s")
+
+
+def _tables(out: Path):
+    """runs.csv and cells.csv without the wall-clock columns (two executions never take the same time)."""
+    import csv
+
+    return [[{k: v for k, v in r.items() if k not in TIMES} for r in csv.DictReader((out / f).open())]
+            for f in ("runs.csv", "cells.csv")]
+
+
+def test_killed_study_resumes_to_identical_tables(tmp_path):
+    path = _study(tmp_path)
+    st, specs = study.expand(path)
+    whole = tmp_path / "whole"
+    code = cli.main(["study", str(path), "--out", str(whole), "--workers", "1"])
+    assert code == 0
+    rows = (whole / "runs.csv").read_text().splitlines()
+    assert len(rows) == 1 + 8 and all(",ok," in r for r in rows[1:])
+    cells = (whole / "cells.csv").read_text().splitlines()
+    assert len(cells) == 1 + 4 and cells[0].startswith("accelerometer_sigma_mps2,estimator,rms_r_m")
+
+    # a study killed after three runs: the finished ones are kept, the rest run on the next call
+    killed = tmp_path / "killed"
+    stored = []
+
+    def store(rec, ser):
+        if len(stored) == 3:
+            raise KeyboardInterrupt
+        report.write_run_record(killed / "runs", rec, ser)
+        stored.append(rec["run_id"])
+
+    with pytest.raises(KeyboardInterrupt):
+        study.execute(specs, store, {}, workers=1)
+    assert len(list((killed / "runs").glob("*.json"))) == 3
+    done = study.load_records(killed / "runs", specs)
+    assert set(done) == set(stored)
+    code = cli.main(["study", str(path), "--out", str(killed), "--workers", "1"])
+    assert code == 0
+    assert _tables(killed) == _tables(whole)
+    # and a finished study re-run computes nothing and rewrites the same bytes
+    before = [(killed / f).read_bytes() for f in ("runs.csv", "cells.csv")]
+    assert cli.main(["study", str(path), "--out", str(killed), "--workers", "1"]) == 0
+    assert [(killed / f).read_bytes() for f in ("runs.csv", "cells.csv")] == before
+
+
+def test_study_on_a_local_dask_cluster_with_two_workers(tmp_path, capsys):
+    """2 x 2 cells x 2 profiles through LocalCluster (2 single-threaded worker processes)."""
+    path = _study(tmp_path, axes={"dsn": ["full", "reduced"], "estimator": ["batch", "ckf"]})
+    out = tmp_path / "dask"
+    code = cli.main(["study", str(path), "--out", str(out), "--workers", "2"])
+    assert code == 0
+    err = capsys.readouterr().err
+    assert "local Dask cluster: 2" in err
+    serial = tmp_path / "serial"
+    assert cli.main(["study", str(path), "--out", str(serial), "--workers", "1"]) == 0
+    # the same numbers whichever executor ran them (solve times aside)
+    import csv
+
+    def numbers(folder):
+        rows = list(csv.DictReader((folder / "runs.csv").open()))
+        return [(r["dsn"], r["estimator"], r["seed"], r["status"], float(r["rms_r_m"]), float(r["rms_t_m"]),
+                 float(r["rms_n_m"]), float(r["nees_mean"])) for r in rows]
+
+    a, b = numbers(out), numbers(serial)
+    assert len(a) == 8 and [x[:4] for x in a] == [x[:4] for x in b]
+    np.testing.assert_allclose([x[4:] for x in a], [x[4:] for x in b], rtol=1e-9)
