@@ -434,7 +434,8 @@ def _read_yaml(path: Path) -> dict:
     except yaml.YAMLError as exc:
         where = getattr(exc, "problem_mark", None)
         line = f" line {where.line + 1}" if where is not None else ""
-        raise ConfigError(f"{path}:{line}: not valid YAML") from None
+        why = f" ({exc.problem})" if getattr(exc, "problem", None) else ""
+        raise ConfigError(f"{path}:{line}: not valid YAML{why}") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: (top level): expected a mapping of keys, got {type(data).__name__}")
     return data
@@ -526,8 +527,9 @@ class Study(_Frozen):
     axes: dict[str, tuple[object, ...] | dict[str, dict[str, object]]] = {}
     variants: dict[str, dict[str, object]] = {}
     hours: Annotated[float, Field(gt=0)] | None = Field(None, description="limit every run to the first HOURS of its arc")
-    report: Literal["none", "table6"] = Field(
-        "none", description="extra tables and figures: table6 (our cells beside the paper's Table 6)"
+    report: Literal["none", "table6", "budget", "estimators"] = Field(
+        "none", description="extra tables and figures: table6 (our cells beside the paper's Table 6), "
+                            "budget (each variant against the one named baseline), estimators (side by side per cell)"
     )
     source_dir: str = ""
 

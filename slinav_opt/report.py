@@ -273,7 +273,8 @@ def write_study_extras(out, study, specs, records, cells) -> None:
     """The study's own report (study.report): table6, budget or estimators; nothing for 'none'."""
     from . import studyreport
 
-    writer = {"table6": studyreport.table6}.get(study.report)
+    writer = {"table6": studyreport.table6, "budget": studyreport.budget,
+              "estimators": studyreport.estimators}.get(study.report)
     if writer is not None:
         for name, content in writer(out, study, specs, records, cells).items():
             if isinstance(content, str):

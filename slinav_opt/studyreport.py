@@ -168,3 +168,144 @@ def _figure8(out: Path, specs, records, problem_name, variants, estimators):
     axes[0].set_title(f"{problem_name}: {est} ({var}), full DSN, profile 1: position error and 1-sigma")
     axes[-1].set_xlabel("hours from arc start")
     return fig
+
+
+def budget_rows(study, cells) -> list[dict]:
+    """Each variant against 'baseline' in every other cell: RMS without the item, and its contribution.
+
+    delta = baseline RMS - RMS with the item made equal to the filter's model;
+    quadrature = sqrt(max(baseline^2 - item^2, 0)), the share of the RMS the
+    item explains if the error sources add in quadrature.
+    """
+    others = [c for c in label_columns(study) if c != "variant"]
+    base = {tuple(c[k] for k in others): c for c in cells if c.get("variant") == "baseline"}
+    rows = []
+    for c in cells:
+        if c.get("variant") in ("baseline", None):
+            continue
+        key = tuple(c[k] for k in others)
+        b = base.get(key)
+        if b is None or c["rms_r_m"] == "" or b["rms_r_m"] == "":
+            continue
+        row = {k: c[k] for k in others}
+        row["item"] = c["variant"]
+        for ax in ("r", "t", "n"):
+            bv, iv = b[f"rms_{ax}_m"], c[f"rms_{ax}_m"]
+            row[f"baseline_rms_{ax}_m"] = bv
+            row[f"rms_{ax}_m"] = iv
+            row[f"delta_{ax}_m"] = bv - iv
+            row[f"quadrature_{ax}_m"] = float(np.sqrt(max(bv * bv - iv * iv, 0.0)))
+        row["n_runs"], row["n_failed"] = c["n_runs"], c["n_failed"]
+        rows.append(row)
+    return rows
+
+
+def budget(out, study, specs, records, cells) -> dict:
+    rows = budget_rows(study, cells)
+    extra = {"budget.csv": rows}
+    if not rows:
+        return extra
+    from .report import figure
+
+    others = [c for c in label_columns(study) if c != "variant"]
+    panels = list(dict.fromkeys(tuple(r[k] for k in others) for r in rows))
+    items = list(dict.fromkeys(r["item"] for r in rows))
+    fig, axes = figure(len(panels), 1, figsize=(10, 2.8 * len(panels)), squeeze=False)
+    x = np.arange(len(items))
+    for ax, key in zip(axes[:, 0], panels):
+        sel = {r["item"]: r for r in rows if tuple(r[k] for k in others) == key}
+        for j, a in enumerate(("r", "t", "n")):
+            ax.bar(x + (j - 1) * 0.27, [sel[i][f"delta_{a}_m"] if i in sel else np.nan for i in items], 0.27,
+                   label=AXES[j])
+        ax.axhline(0, color="k", lw=0.6)
+        b = next(iter(sel.values()))
+        title = ", ".join(f"{k}={'none' if v == '' else v}" for k, v in zip(others, key))
+        ax.set_title(f"{title}: baseline RMS R/T/N {b['baseline_rms_r_m']:.2f} / {b['baseline_rms_t_m']:.2f} / "
+                     f"{b['baseline_rms_n_m']:.2f} m", fontsize=9)
+        ax.set_ylabel("RMS removed [m]")
+        ax.set_xticks(x)
+        ax.set_xticklabels(items, rotation=20, fontsize=8)
+        ax.grid(True, axis="y", alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    extra["budget.png"] = fig
+    lines = ["# Error budget", "", "Each truth refinement made equal to the filter's model, one at a time; the contribution",
+             "is the baseline RMS minus the RMS without it (positive: the refinement adds error). Made by",
+             "`slinav-opt study configs/table6_budget.yaml --out results/table6/budget`.", "",
+             "| " + " | ".join(others) + " | item | R [m] | T [m] | N [m] | removed R / T / N [m] |",
+             "|" + "---|" * (len(others) + 5)]
+    for r in rows:
+        vals = " | ".join("none" if r[k] == "" else str(r[k]) for k in others)
+        lines.append(f"| {vals} | {r['item']} | {r['rms_r_m']:.2f} | {r['rms_t_m']:.2f} | {r['rms_n_m']:.2f} | "
+                     f"{r['delta_r_m']:+.2f} / {r['delta_t_m']:+.2f} / {r['delta_n_m']:+.2f} |")
+    extra["budget.md"] = "\n".join(lines) + "\n"
+    return extra
+
+
+def estimator_rows(study, specs, records) -> list[dict]:
+    """Per cell (all labels but the estimator) and estimator: mean RMS with its Monte Carlo standard error."""
+    cols = [c for c in label_columns(study) if c != "estimator"]
+    groups: dict[tuple, dict[str, list]] = {}
+    for s in specs:
+        rec = records.get(s.run_id)
+        if rec is None:
+            continue
+        key = tuple(s.problem.name if c == "problem" else s.labels[c] for c in cols)
+        groups.setdefault(key, {}).setdefault(s.labels["estimator"], []).append(rec)
+    rows = []
+    for key, by in groups.items():
+        for est, recs in by.items():
+            ok = [r for r in recs if r["status"] == "ok"]
+            row = {c: ("" if v is None else v) for c, v in zip(cols, key)}
+            row["estimator"] = est
+            for a in ("r", "t", "n"):
+                v = np.array([r[f"rms_{a}_m"] for r in ok])
+                row[f"rms_{a}_m"] = float(v.mean()) if len(v) else ""
+                row[f"se_{a}_m"] = float(v.std(ddof=1) / np.sqrt(len(v))) if len(v) > 1 else ""
+            for k in ("nees_mean", "within_3sigma_fraction", "solve_time_s"):
+                row[k] = float(np.mean([r[k] for r in ok])) if ok else ""
+            row["n_runs"], row["n_failed"] = len(recs), len(recs) - len(ok)
+            rows.append(row)
+    return rows
+
+
+def estimators(out, study, specs, records, cells) -> dict:
+    """Batch, CKF and smoother side by side; cells where two disagree by more than 2 Monte Carlo standard errors."""
+    rows = estimator_rows(study, specs, records)
+    cols = [c for c in label_columns(study) if c != "estimator"]
+    by = {}
+    for r in rows:
+        by.setdefault(tuple(r[c] for c in cols), {})[r["estimator"]] = r
+    lines = ["# Batch vs sequential estimators", "",
+             "Mean over profiles of the per-axis RMS (+/- its Monte Carlo standard error), NEES mean, fraction of errors",
+             "inside 3 sigma and solve time, on identical observations. Made by",
+             "`slinav-opt study configs/batch_vs_ckf.yaml --out results/batch_vs_ckf`.", "",
+             "| " + " | ".join(cols) + " | estimator | R [m] | T [m] | N [m] | NEES | in 3 sigma | time [s] |",
+             "|" + "---|" * (len(cols) + 7)]
+    disagree = []
+    for key, ests in by.items():
+        for e, r in ests.items():
+            vals = " | ".join("none" if v == "" else str(v) for v in key)
+            cells_ = " | ".join(f"{r[f'rms_{a}_m']:.2f} +/- {r[f'se_{a}_m']:.2f}" if r[f"se_{a}_m"] != "" else
+                                (f"{r[f'rms_{a}_m']:.2f}" if r[f"rms_{a}_m"] != "" else "failed") for a in "rtn")
+            extra = (f"{r['nees_mean']:.2f} | {r['within_3sigma_fraction']:.3f} | {r['solve_time_s']:.2f}"
+                     if r["nees_mean"] != "" else " | | ")
+            lines.append(f"| {vals} | {e} | {cells_} | {extra} |")
+        names = list(ests)
+        for i, a in enumerate(names):
+            for b in names[i + 1:]:
+                ra, rb = ests[a], ests[b]
+                for ax in "rtn":
+                    if "" in (ra[f"se_{ax}_m"], rb[f"se_{ax}_m"]):
+                        continue
+                    d = ra[f"rms_{ax}_m"] - rb[f"rms_{ax}_m"]
+                    se = float(np.hypot(ra[f"se_{ax}_m"], rb[f"se_{ax}_m"]))
+                    if abs(d) > 2 * se:
+                        disagree.append({**dict(zip(cols, key)), "pair": f"{a} - {b}", "axis": ax.upper(),
+                                         "difference_m": d, "standard_error_m": se})
+    lines += ["", f"## Where two estimators disagree by more than 2 standard errors ({len(disagree)})", "",
+              "| " + " | ".join(cols) + " | pair | axis | difference [m] | standard error [m] |",
+              "|" + "---|" * (len(cols) + 4)]
+    for d in disagree:
+        vals = " | ".join("none" if d[c] == "" else str(d[c]) for c in cols)
+        lines.append(f"| {vals} | {d['pair']} | {d['axis']} | {d['difference_m']:+.2f} | {d['standard_error_m']:.2f} |")
+    return {"estimators.md": "\n".join(lines) + "\n", "estimators.csv": rows, "disagreements.csv": disagree}

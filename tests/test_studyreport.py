@@ -1,0 +1,51 @@
+"""Study reports: the conclusion checks and the error budget arithmetic on numbers with known answers."""
+
+from types import SimpleNamespace
+
+import pytest
+
+from slinav_opt import reference, studyreport
+
+
+def _paper_index(edit=None):
+    idx = {}
+    for (p, g, d), rtn in reference.TABLE6_RTN_M.items():
+        rtn = list(rtn)
+        if edit and (p, g, d) == edit[0]:
+            rtn = edit[1]
+        idx[("study", "ckf", p, g, d)] = {"rms_r_m": rtn[0], "rms_t_m": rtn[1], "rms_n_m": rtn[2]}
+    return idx
+
+
+def test_the_papers_own_table_passes_every_conclusion():
+    checks = studyreport._checks(_paper_index(), ["study"], ["ckf"], ["orex_orbit_a", "orex_orbit_b"])
+    # per orbit: 2 drop checks (full, reduced), 1 reduced-vs-full, 2 saturation checks
+    assert len(checks) == 2 * 5
+    assert all(ok for *_, ok in checks), [c for c in checks if not c[-1]]
+
+
+@pytest.mark.parametrize("edit, failing", [
+    ((("orex_orbit_a", None, "full"), [4.0, 11.8, 2.4]), "1e-9 cuts R and T"),  # R drops 25 % only
+    ((("orex_orbit_b", 1e-9, "reduced"), [0.9, 5.0, 0.4]), "reduced DSN + 1e-9"),  # T 5.0 > 4.8
+    ((("orex_orbit_a", 1e-10, "full"), [2.9, 5.0, 1.8]), "1e-9 -> 1e-10"),  # T changes 15 %
+])
+def test_a_violated_conclusion_is_reported(edit, failing):
+    checks = studyreport._checks(_paper_index(edit), ["study"], ["ckf"], ["orex_orbit_a", "orex_orbit_b"])
+    bad = [c for c in checks if not c[-1]]
+    assert any(c[2].startswith(failing) for c in bad)
+    assert len(bad) <= 3
+
+
+def test_budget_contributions():
+    study = SimpleNamespace(variants={"baseline": {}, "a": {}, "b": {}}, axes={"orbit": {}})
+    cells = [
+        {"variant": "baseline", "orbit": "A", "rms_r_m": 5.0, "rms_t_m": 10.0, "rms_n_m": 2.0, "n_runs": 10, "n_failed": 0},
+        {"variant": "a", "orbit": "A", "rms_r_m": 3.0, "rms_t_m": 10.0, "rms_n_m": 2.5, "n_runs": 10, "n_failed": 0},
+        {"variant": "b", "orbit": "A", "rms_r_m": "", "rms_t_m": "", "rms_n_m": "", "n_runs": 10, "n_failed": 10},
+    ]
+    rows = studyreport.budget_rows(study, cells)
+    assert len(rows) == 1  # a failed cell has no contribution
+    r = rows[0]
+    assert r["item"] == "a" and r["delta_r_m"] == 2.0 and r["delta_t_m"] == 0.0 and r["delta_n_m"] == -0.5
+    assert r["quadrature_r_m"] == pytest.approx(4.0)  # sqrt(25 - 9)
+    assert r["quadrature_n_m"] == 0.0
