@@ -12,6 +12,10 @@ Gauss-Newton inverse of the batch problem restricted to each node).
 Considered parameters enter through sensitivities: the smoothed mean is
 linear in the data, so rerunning the stored gains on each consider
 parameter's partials gives d(estimate)/d(p_consider).
+
+The recursions are compiled (numba, cached on disk): the chain is thousands
+of 11-state steps whose cost in interpreted Python is call overhead, not
+arithmetic.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 
 @dataclass
@@ -28,36 +33,45 @@ class ChainResult:
     cov: np.ndarray  # (N+1, n, n)
     filt_mean: np.ndarray
     filt_cov: np.ndarray
-    prefit: list  # per node: normalized prefit residuals of the rows processed
     nis: np.ndarray  # (N+1,) normalized innovation squared per node (nan without rows)
     rows_used: int
     rows_edited: int
+    row_keep: list  # per lin.rows block: (M, d) False where a row was edited (or inactive)
+    prefit_z: list  # per lin.rows block: (M, d) prefit residual / its predicted sigma (nan if inactive)
     consider_sens: np.ndarray | None = None  # (n_con, N+1, n) smoothed d(mean)/d(p_consider)
     smoother_s: float = 0.0
 
 
 def _rows(lin, est_idx, n):
-    """All active measurement rows sorted by node: node, H (R, n), residual, sigma, and the
-    partials w.r.t. all five parameters (R, 5), which consider analysis needs in the same order."""
-    nodes, hs, ys, sig, hp_all = [], [], [], [], []
-    for index, resid, Hx, Hw, Hp, sigma, active in lin.rows:
+    """All active measurement rows sorted by node: node, H (R, n), residual, sigma, partials w.r.t. all
+    five parameters (R, 5), and where each row came from (block, measurement, component)."""
+    nodes, hs, ys, sig, hp_all, origin = [], [], [], [], [], []
+    for b, (index, resid, Hx, Hw, Hp, sigma, active) in enumerate(lin.rows):
+        act = np.flatnonzero(active)
         for c in range(resid.shape[1]):
-            H = np.zeros((int(active.sum()), n))
-            H[:, :6] = Hx[active, c, :]
-            H[:, 6:9] = Hw[active, c, :]
+            H = np.zeros((len(act), n))
+            H[:, :6] = Hx[act, c, :]
+            H[:, 6:9] = Hw[act, c, :]
             if est_idx:
-                H[:, 9:] = Hp[active, c][:, est_idx]
-            nodes.append(index[active])
+                H[:, 9:] = Hp[act, c][:, est_idx]
+            nodes.append(index[act])
             hs.append(H)
-            ys.append(resid[active, c])
-            sig.append(sigma[active, c])
-            hp_all.append(Hp[active, c, :])
+            ys.append(resid[act, c])
+            sig.append(sigma[act, c])
+            hp_all.append(Hp[act, c, :])
+            origin.append(np.column_stack([np.full(len(act), b), act, np.full(len(act), c)]))
     if not nodes:
-        return np.zeros(0, int), np.zeros((0, n)), np.zeros(0), np.zeros(0), np.zeros((0, 5))
+        return (np.zeros(0, np.int64), np.zeros((0, n)), np.zeros(0), np.zeros(0), np.zeros((0, 5)),
+                np.zeros((0, 3), np.int64))
     nodes = np.concatenate(nodes)
     order = np.argsort(nodes, kind="stable")
     return (nodes[order], np.vstack(hs)[order], np.concatenate(ys)[order], np.concatenate(sig)[order],
-            np.vstack(hp_all)[order])
+            np.vstack(hp_all)[order], np.vstack(origin)[order])
+
+
+def _c_est(lin, est):
+    N = len(lin.A)
+    return np.ascontiguousarray(lin.C[:, :, est]) if est else np.zeros((N, 6, 0))
 
 
 def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, consider=None) -> ChainResult:
@@ -65,9 +79,9 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
     ne = len(est)
     n = 9 + ne
     N = len(lin.x) - 1
-    q = prob.sigma_w**2
-    node, H, y, sig, hp_all = _rows(lin, est, n)
-    bounds = np.searchsorted(node, np.arange(N + 2))
+    q = np.asarray(prob.sigma_w, dtype=float) ** 2
+    node, H, y, sig, hp_all, origin = _rows(lin, est, n)
+    bounds = np.searchsorted(node, np.arange(N + 2)).astype(np.int64)
 
     m0 = np.zeros(n)
     m0[:6] = prob.x0_prior - lin.x[0]
@@ -79,98 +93,165 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
     P0[6:9, 6:9] = np.diag(q)
     if ne:
         P0[9:, 9:] = np.diag(prob.param_sigma[est] ** 2)
-
-    mf = np.empty((N + 1, n)); Pf = np.empty((N + 1, n, n))
-    mp = np.empty((N + 1, n)); Pp = np.empty((N + 1, n, n))
-    gains = [None] * (N + 1)
-    nis = np.full(N + 1, np.nan)
-    prefit = [None] * (N + 1)
-    m, P = m0, P0
-    used = edited = 0
-    eye = np.eye(n)
-    for k in range(N + 1):
-        mp[k], Pp[k] = m, P
-        lo, hi = bounds[k], bounds[k + 1]
-        if hi > lo:
-            Hk, yk, Rk = H[lo:hi], y[lo:hi], sig[lo:hi] ** 2
-            nu = yk - Hk @ m
-            S = Hk @ P @ Hk.T + np.diag(Rk)
-            z = nu / np.sqrt(np.diag(S))
-            keep = np.ones(hi - lo, dtype=bool) if edit_sigma is None else np.abs(z) <= edit_sigma
-            edited += int((~keep).sum())
-            if keep.any():
-                Hk, nu, Rk, S = Hk[keep], nu[keep], Rk[keep], S[np.ix_(keep, keep)]
-                K = np.linalg.solve(S, Hk @ P).T
-                m = m + K @ nu
-                IKH = eye - K @ Hk
-                P = IKH @ P @ IKH.T + (K * Rk) @ K.T
-                P = 0.5 * (P + P.T)
-                nis[k] = float(nu @ np.linalg.solve(S, nu))
-                gains[k] = (K, Hk, lo + np.flatnonzero(keep))
-                used += int(keep.sum())
-            prefit[k] = (lo, z)
-        mf[k], Pf[k] = m, P
-        if k == N:
-            break
-        F = _transition(lin, k, est, n)
-        m = F @ m
-        m[:6] += lin.defect[k]
-        m[6:9] = -lin.w[k + 1] if k + 1 < N else 0.0
-        P = F @ P @ F.T
-        P[6:9, 6:9] += np.diag(q)
+    w_next = np.zeros((N + 1, 3))
+    w_next[: N] = -lin.w[:N]
+    A, B, C = np.ascontiguousarray(lin.A), np.ascontiguousarray(lin.B), _c_est(lin, est)
+    defect = np.ascontiguousarray(lin.defect)
+    mf, Pf, mp, Pp, nis, z, keep, K_rows = _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q,
+                                                    -1.0 if edit_sigma is None else float(edit_sigma))
+    used, edited = int(keep.sum()), int(len(keep) - keep.sum())
+    row_keep, prefit_z = [], []
+    for index, resid, *_rest, active in lin.rows:
+        row_keep.append(np.zeros(resid.shape, dtype=bool))
+        prefit_z.append(np.full(resid.shape, np.nan))
+    for (b, i, c), k_, z_ in zip(origin, keep, z):
+        row_keep[b][i, c] = k_
+        prefit_z[b][i, c] = z_
     if not smooth:
-        res = ChainResult(mf, Pf, mf, Pf, prefit, nis, used, edited)
-        return _with_consider(res, lin, consider, gains, None, est, n, hp_all) if consider else res
+        res = ChainResult(mf, Pf, mf, Pf, nis, used, edited, row_keep, prefit_z)
+        return _with_consider(res, lin, consider, C, H, keep, K_rows, bounds, hp_all, None, n) if consider else res
     t_smooth = time.perf_counter()
-    ms, Ps = mf.copy(), Pf.copy()
-    G = [None] * N
-    for k in range(N - 1, -1, -1):
-        F = _transition(lin, k, est, n)
-        Gk = np.linalg.solve(Pp[k + 1], F @ Pf[k]).T
-        G[k] = Gk
-        ms[k] = mf[k] + Gk @ (ms[k + 1] - mp[k + 1])
-        Ps[k] = Pf[k] + Gk @ (Ps[k + 1] - Pp[k + 1]) @ Gk.T
-        Ps[k] = 0.5 * (Ps[k] + Ps[k].T)
-    res = ChainResult(ms, Ps, mf, Pf, prefit, nis, used, edited, smoother_s=time.perf_counter() - t_smooth)
-    return _with_consider(res, lin, consider, gains, G, est, n, hp_all) if consider else res
+    ms, Ps, G = _backward(A, B, C, mf, Pf, mp, Pp)
+    res = ChainResult(ms, Ps, mf, Pf, nis, used, edited, row_keep, prefit_z, smoother_s=time.perf_counter() - t_smooth)
+    return _with_consider(res, lin, consider, C, H, keep, K_rows, bounds, hp_all, G, n) if consider else res
 
 
-def _transition(lin, k, est, n):
+@njit(cache=True)
+def _transition(A, B, C, k, n):
     F = np.zeros((n, n))
-    F[:6, :6] = lin.A[k]
-    F[:6, 6:9] = lin.B[k]
-    if est:
-        F[:6, 9:] = lin.C[k][:, est]
-        F[9:, 9:] = np.eye(len(est))
+    F[:6, :6] = A[k]
+    F[:6, 6:9] = B[k]
+    ne = n - 9
+    if ne:
+        F[:6, 9:] = C[k]
+        for j in range(ne):
+            F[9 + j, 9 + j] = 1.0
     return F
 
 
-def _with_consider(res, lin, consider, gains, G, est, n, hp_all):
+@njit(cache=True)
+def _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q, edit_sigma):
+    N = A.shape[0]
+    n = m0.shape[0]
+    R = H.shape[0]
+    mf = np.empty((N + 1, n)); Pf = np.empty((N + 1, n, n))
+    mp = np.empty((N + 1, n)); Pp = np.empty((N + 1, n, n))
+    nis = np.full(N + 1, np.nan)
+    z_all = np.full(R, np.nan)
+    keep = np.zeros(R, dtype=np.bool_)
+    K_rows = np.zeros((R, n))
+    m = m0.copy()
+    P = P0.copy()
+    eye = np.eye(n)
+    for k in range(N + 1):
+        mp[k] = m
+        Pp[k] = P
+        lo, hi = bounds[k], bounds[k + 1]
+        if hi > lo:
+            Hk = H[lo:hi]
+            nu = y[lo:hi] - Hk @ m
+            HP = Hk @ P
+            S = HP @ Hk.T
+            for i in range(hi - lo):
+                S[i, i] += sig[lo + i] ** 2
+            idx = np.empty(hi - lo, dtype=np.int64)
+            nk = 0
+            for i in range(hi - lo):
+                zi = nu[i] / np.sqrt(S[i, i])
+                z_all[lo + i] = zi
+                if edit_sigma < 0 or abs(zi) <= edit_sigma:
+                    idx[nk] = i
+                    nk += 1
+            if nk:
+                idx = idx[:nk]
+                Hs = np.ascontiguousarray(Hk[idx])
+                nus = nu[idx]
+                Ss = np.ascontiguousarray(S[idx][:, idx])
+                K = np.linalg.solve(Ss, np.ascontiguousarray(HP[idx])).T.copy()
+                m = m + K @ nus
+                IKH = eye - K @ Hs
+                Rk = np.empty(nk)
+                for i in range(nk):
+                    Rk[i] = sig[lo + idx[i]] ** 2
+                P = IKH @ P @ IKH.T + (K * Rk) @ K.T
+                P = 0.5 * (P + P.T)
+                nis[k] = nus @ np.linalg.solve(Ss, nus)
+                for i in range(nk):
+                    keep[lo + idx[i]] = True
+                    K_rows[lo + idx[i]] = K[:, i]
+        mf[k] = m
+        Pf[k] = P
+        if k == N:
+            break
+        F = _transition(A, B, C, k, n)
+        m = F @ m
+        m[:6] += defect[k]
+        m[6:9] = w_next[k + 1]
+        P = F @ P @ F.T
+        for j in range(3):
+            P[6 + j, 6 + j] += q[j]
+    return mf, Pf, mp, Pp, nis, z_all, keep, K_rows
+
+
+@njit(cache=True)
+def _backward(A, B, C, mf, Pf, mp, Pp):
+    N = A.shape[0]
+    n = mf.shape[1]
+    ms = mf.copy()
+    Ps = Pf.copy()
+    G = np.empty((N, n, n))
+    for k in range(N - 1, -1, -1):
+        F = _transition(A, B, C, k, n)
+        Gk = np.linalg.solve(Pp[k + 1], F @ Pf[k]).T.copy()
+        G[k] = Gk
+        ms[k] = mf[k] + Gk @ (ms[k + 1] - mp[k + 1])
+        Pk = Pf[k] + Gk @ (Ps[k + 1] - Pp[k + 1]) @ Gk.T
+        Ps[k] = 0.5 * (Pk + Pk.T)
+    return ms, Ps, G
+
+
+@njit(cache=True)
+def _consider_one(A, B, C, Cj, H, keep, K_rows, bounds, hp, G, smooth):
+    """Smoothed (or filtered) d(mean)/d(p_j): the stored gains rerun on the partials of p_j."""
+    N = A.shape[0]
+    n = K_rows.shape[1]
+    mf = np.empty((N + 1, n))
+    mp = np.empty((N + 1, n))
+    m = np.zeros(n)
+    for k in range(N + 1):
+        mp[k] = m
+        lo, hi = bounds[k], bounds[k + 1]
+        if hi > lo:
+            innov = np.zeros(hi - lo)
+            for i in range(hi - lo):
+                if keep[lo + i]:
+                    innov[i] = -hp[lo + i] - H[lo + i] @ m
+            dm = np.zeros(n)
+            for i in range(hi - lo):
+                if keep[lo + i]:
+                    dm += K_rows[lo + i] * innov[i]
+            m = m + dm
+        mf[k] = m
+        if k < N:
+            F = _transition(A, B, C, k, n)
+            m = F @ m
+            m[:6] += Cj[k]
+            m[6:9] = 0.0
+    if not smooth:
+        return mf
+    ms = mf.copy()
+    for k in range(N - 1, -1, -1):
+        ms[k] = mf[k] + G[k] @ (ms[k + 1] - mp[k + 1])
+    return ms
+
+
+def _with_consider(res, lin, consider, C, H, keep, K_rows, bounds, hp_all, G, n):
     """Sensitivity of the estimate to each considered parameter, through the stored gains."""
     N = len(lin.x) - 1
-    sens = []
-    for j in consider:
-        hp = hp_all[:, j]  # partials of every measurement row w.r.t. p_j, in the chain's row order
-        mf = np.empty((N + 1, n)); mp = np.empty((N + 1, n))
-        m = np.zeros(n)
-        for k in range(N + 1):
-            mp[k] = m
-            if gains[k] is not None:
-                K, Hk, rows = gains[k]
-                m = m + K @ (-hp[rows] - Hk @ m)
-            mf[k] = m
-            if k < N:
-                F = _transition(lin, k, est, n)
-                m = F @ m
-                m[:6] += lin.C[k][:, j]
-                m[6:9] = 0.0
-        if G is None:
-            sens.append(mf)
-            continue
-        ms = mf.copy()
-        for k in range(N - 1, -1, -1):
-            ms[k] = mf[k] + G[k] @ (ms[k + 1] - mp[k + 1])
-        sens.append(ms)
+    Gs = G if G is not None else np.zeros((N, n, n))
+    sens = [_consider_one(np.ascontiguousarray(lin.A), np.ascontiguousarray(lin.B), C,
+                          np.ascontiguousarray(lin.C[:, :, j]), H, keep, K_rows, bounds,
+                          np.ascontiguousarray(hp_all[:, j]), Gs, G is not None) for j in consider]
     res.consider_sens = np.array(sens)
     return res
 
