@@ -1,4 +1,13 @@
-"""The batch estimator: multiple-shooting nonlinear least squares over the arc, solved by IPOPT.
+"""The batch estimator: multiple-shooting nonlinear least squares over the arc.
+
+Two solvers of the same problem (``batch.solver``):
+
+* ``gauss-newton`` (default): each step is the minimizer of the problem
+  linearized at the current iterate, which is the RTS smoother of the
+  linear-Gaussian chain (chain.py, O(N), compiled); a backtracking line
+  search on the exact l1 merit (cost + mu * |defects|) keeps it globally
+  safe. Its covariance is the same chain at the solution.
+* ``ipopt``: IPOPT with MUMPS on the NLP below, the reference.
 
 Decision variables, interleaved per interval so the KKT matrix is banded
 (the only place this layout is defined):
@@ -82,12 +91,13 @@ def estimate(prob: odproblem.ODProblem, settings, progress=None) -> Estimate:
     With settings.refresh_inputs = n, the position-dependent known inputs are
     re-evaluated along each solution and the arc solved again, n times.
     """
-    est = _solve(prob, settings, progress)
+    solve = _solve_gn if settings.solver == "gauss-newton" else _solve
+    est = solve(prob, settings, progress)
     for _ in range(settings.refresh_inputs):
         if not est.converged or "scenario" not in prob.info:
             break
         prob = odproblem.build(prob.info["scenario"], progress, reference=est.x, x0_prior=prob.x0_prior)
-        again = _solve(prob, settings, progress)
+        again = solve(prob, settings, progress)
         again.iterations += est.iterations
         again.solve_time_s += est.solve_time_s
         est = again
@@ -176,3 +186,98 @@ def _reweight(prob, z_sol, r, z, wts, weights, settings):
     if np.allclose(new, weights, rtol=1e-3, atol=1e-6):
         return None
     return new
+
+
+# ---------------------------------------------------------- Gauss-Newton --
+POSITION_TOL_M = 1e-4  # converged when no node moves more than this (and the merit has stopped falling)
+MERIT_MU = 1e3  # l1 penalty on whitened defects: larger than any multiplier of this problem's constraints
+
+
+def _merit(prob, lin):
+    """(merit, cost): cost = half the whitened sum of squares; merit adds mu * sum |defect / sigma0|."""
+    est = list(prob.estimated)
+    c = np.sum(((lin.x[0] - prob.x0_prior) / prob.sigma0) ** 2) + np.sum((lin.w / prob.sigma_w) ** 2)
+    if est:
+        c += np.sum((lin.p[est] / prob.param_sigma[est]) ** 2)
+    for _index, resid, _hx, _hw, _hp, sigma, active in lin.rows:
+        c += np.sum((resid[active] / sigma[active]) ** 2)
+    cost = 0.5 * float(c)
+    return cost + MERIT_MU * float(np.abs(lin.defect / prob.sigma0).sum()), cost
+
+
+def _gauss_newton(prob, x, w, p, max_iter, say):
+    """Iterate to convergence from (x, w, p); returns (lin at the solution, iterations, converged, message)."""
+    est = list(prob.estimated)
+    lin = odproblem.linearize(prob, x, w, p)
+    phi, cost = _merit(prob, lin)
+    for it in range(1, max_iter + 1):
+        step = chain.run(lin, prob, smooth=True).mean
+        dx, dw = step[:, :6], step[:-1, 6:9]
+        dp = np.zeros(len(odproblem.PARAMS))
+        if est:
+            dp[est] = step[-1, 9:]
+        alpha = 1.0
+        while True:
+            trial = odproblem.linearize(prob, lin.x + alpha * dx, lin.w + alpha * dw, lin.p + alpha * dp)
+            phi_t, cost_t = _merit(prob, trial)
+            if np.isfinite(phi_t) and phi_t <= phi + 1e-12 * abs(phi):
+                break
+            alpha *= 0.5
+            if alpha < 1e-4:
+                return lin, it, False, f"line search failed at iteration {it} (merit {phi:.6g})"
+        moved = alpha * np.abs(dx[:, :3]).max()
+        say(f"Gauss-Newton iteration {it}: step {alpha:g}, largest position change {moved:.3g} m, cost {cost_t:.6g}")
+        small = moved < POSITION_TOL_M or abs(phi - phi_t) <= 1e-13 * abs(phi)
+        lin, phi, cost = trial, phi_t, cost_t
+        if small:
+            return lin, it, True, f"converged in {it} iterations (cost {cost:.6g})"
+    return lin, max_iter, False, f"no convergence in {max_iter} iterations"
+
+
+def _solve_gn(prob: odproblem.ODProblem, settings, progress=None) -> Estimate:
+    say = progress or (lambda m: None)
+    t0 = time.perf_counter()
+    n = prob.n_intervals
+    odproblem.linearize(prob, prob.x_ref, np.zeros((n, 3)), np.zeros(len(odproblem.PARAMS)))  # builds the Functions
+    build_s = time.perf_counter() - t0
+    x, w, p = prob.x_ref.copy(), np.zeros((n, 3)), np.zeros(len(odproblem.PARAMS))
+    iters, rounds = 0, 1 + (3 if settings.huber_sigma else 0) + (2 if settings.outlier_sigma else 0)
+    t = time.perf_counter()
+    for rnd in range(rounds):
+        lin, k, ok, message = _gauss_newton(prob, x, w, p, settings.max_iter, say)
+        iters += k
+        x, w, p = lin.x, lin.w, lin.p
+        if not ok or not _reweight_rows(prob, lin, settings):
+            break
+    solve_s = time.perf_counter() - t
+    t = time.perf_counter()
+    res = chain.run(lin, prob, smooth=True, consider=prob.considered)
+    cov = chain.consider_covariance(res, prob)
+    cov_s = time.perf_counter() - t
+    resid = postfit_residuals(prob, x, w, p, lin)
+    total = time.perf_counter() - t0
+    timings = {"build_s": build_s, "solve_s": solve_s, "covariance_s": cov_s, "total_s": total,
+               "gn_consistency_m": float(np.abs(res.mean[:, :3]).max())}
+    est = list(prob.estimated)
+    return Estimate("batch", prob.et_nodes_s, x, cov[:, :6, :6], w, param_report(prob, p, cov[-1, 9:, 9:] if est else None),
+                    resid, ok, iters, total, timings, message)
+
+
+def _reweight_rows(prob, lin, settings) -> bool:
+    """n-sigma edits (blk.active) or Huber weights (blk.sigma_scale) from the residuals at lin; True if any changed."""
+    if not (settings.huber_sigma or settings.outlier_sigma):
+        return False
+    changed = False
+    for blk, (_index, resid, *_rest) in zip(prob.blocks, lin.rows):
+        z = np.abs(resid / blk.sigma)
+        if settings.outlier_sigma:
+            active = (z <= settings.outlier_sigma).all(axis=1)
+            if blk.active is None or (active != blk.active).any():
+                changed = changed or blk.active is not None or not active.all()
+                blk.active = active
+        if settings.huber_sigma:
+            scale = np.sqrt(np.maximum(z / settings.huber_sigma, 1.0))  # sigma / sqrt(Huber weight)
+            if blk.sigma_scale is None or not np.allclose(scale, blk.sigma_scale, rtol=1e-3):
+                changed = changed or blk.sigma_scale is not None or (scale > 1).any()
+                blk.sigma_scale = scale
+    return changed

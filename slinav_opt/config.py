@@ -264,7 +264,10 @@ class Weights(_Frozen):
 class BatchSettings(_Frozen):
     node_step_s: PositiveFloat = 60.0
     substeps: Annotated[int, Field(ge=1, le=100)] = 1
-    hessian: Literal["gauss-newton", "exact"] = "gauss-newton"
+    solver: Literal["gauss-newton", "ipopt"] = Field(
+        "gauss-newton", description="gauss-newton: line-searched Gauss-Newton whose step is the O(N) chain smoother "
+                                    "(chain.py); ipopt: IPOPT + MUMPS on the multiple-shooting NLP (the reference)")
+    hessian: Literal["gauss-newton", "exact"] = Field("gauss-newton", description="IPOPT only")
     max_iter: Annotated[int, Field(ge=1, le=1000)] = 50
     tol: PositiveFloat = 1e-8
     linear_solver: Literal["mumps", "ma27", "ma57", "ma97"] = "mumps"

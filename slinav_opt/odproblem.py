@@ -24,7 +24,7 @@ import casadi as ca
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from . import dynamics, ephemeris, models, tracking
+from . import compiled, dynamics, ephemeris, models, tracking
 
 PARAMS = ("gm", "srp_scale", "accel_bias_x", "accel_bias_y", "accel_bias_z")
 
@@ -40,6 +40,7 @@ class MeasBlock:
     et_s: np.ndarray  # (M,) time tags
     fn: ca.Function  # h(x, w, p, menv) -> (d,)
     active: np.ndarray | None = None  # (M,) False = edited out
+    sigma_scale: np.ndarray | None = None  # (M, d) robust-loss inflation of sigma (Huber), 1 = none
 
 
 @dataclass
@@ -240,33 +241,47 @@ class Linearization:
     rows: list  # per block: (index (M,), resid (M, d), Hx (M, d, 6), Hw (M, d, 3), Hp (M, d, 5), sigma (M, d), active)
 
 
-def linearize(prob: ODProblem, x: np.ndarray, w: np.ndarray, p_full: np.ndarray) -> Linearization:
+def _linearizers(prob: ODProblem):
+    """Value-and-Jacobian Functions of the step and of every measurement block, built once per problem."""
+    cached = prob.info.get("_linearizers")
+    if cached is not None and cached[0] == prob.gm_nominal:
+        return cached[1]
     sf = prob.step_full()
     xs, ws, es, ps = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("e", prob.env.shape[1]), ca.SX.sym("p", 5)
     out = sf(xs, ws, es, ps)
-    jac = ca.Function("lin", [xs, ws, es, ps], [out, ca.jacobian(out, xs), ca.jacobian(out, ws), ca.jacobian(out, ps)])
+    jac = ca.Function("lin_step", [xs, ws, es, ps], [out, ca.jacobian(out, xs), ca.jacobian(out, ws), ca.jacobian(out, ps)])
+    step_map = compiled.compiled(jac).map(prob.n_intervals)
+    meas = []
+    for blk in prob.blocks:
+        hx, hw, hp = (ca.SX.sym(nm, k) for nm, k in (("x", 6), ("w", 3), ("p", 5)))
+        me = ca.SX.sym("me", blk.menv.shape[1])
+        o = blk.fn(hx, hw, hp, me)
+        lj = ca.Function("hl", [hx, hw, hp, me], [o, ca.jacobian(o, hx), ca.jacobian(o, hw), ca.jacobian(o, hp)])
+        meas.append(lj.map(len(blk.index)))
+    prob.info["_linearizers"] = (prob.gm_nominal, (step_map, meas))
+    return step_map, meas
+
+
+def linearize(prob: ODProblem, x: np.ndarray, w: np.ndarray, p_full: np.ndarray) -> Linearization:
+    step_map, meas = _linearizers(prob)
     n = prob.n_intervals
-    xn, ja, jb, jc = jac.map(n)(x[:-1].T, w.T, prob.env.T, p_full)
+    xn, ja, jb, jc = step_map(x[:-1].T, w.T, prob.env.T, p_full)
     xn = np.asarray(xn).T
     A = _blocks(ja, 6, 6, n)
     B = _blocks(jb, 6, 3, n)
     C = _blocks(jc, 6, 5, n)
     rows = []
-    for blk in prob.blocks:
+    for blk, lj in zip(prob.blocks, meas):
         m = len(blk.index)
         d = blk.obs.shape[1]
-        f = blk.fn
-        hx, hw, hp = (ca.SX.sym(nm, k) for nm, k in (("x", 6), ("w", 3), ("p", 5)))
-        me = ca.SX.sym("me", blk.menv.shape[1])
-        o = f(hx, hw, hp, me)
-        lj = ca.Function("hl", [hx, hw, hp, me], [o, ca.jacobian(o, hx), ca.jacobian(o, hw), ca.jacobian(o, hp)])
         xi = x[blk.index] if blk.kind == "node" else np.zeros((m, 6))
         wi = w[np.minimum(blk.index, n - 1)] if blk.kind == "interval" else np.zeros((m, 3))
-        hv, Hx, Hw, Hp = lj.map(m)(xi.T, wi.T, p_full, blk.menv.T)
+        hv, Hx, Hw, Hp = lj(xi.T, wi.T, p_full, blk.menv.T)
         hv = np.asarray(hv).T.reshape(m, d)
         Hx, Hw, Hp = _blocks(Hx, d, 6, m), _blocks(Hw, d, 3, m), _blocks(Hp, d, 5, m)
         active = blk.active if blk.active is not None else np.ones(m, dtype=bool)
-        rows.append((blk.index, blk.obs - hv, Hx, Hw, Hp, blk.sigma, active))
+        sigma = blk.sigma if blk.sigma_scale is None else blk.sigma * blk.sigma_scale
+        rows.append((blk.index, blk.obs - hv, Hx, Hw, Hp, sigma, active))
     return Linearization(x, w, p_full, xn - x[1:], A, B, C, rows)
 
 

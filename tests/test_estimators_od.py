@@ -197,3 +197,17 @@ def test_outlier_editing_and_huber_reject_gross_errors(od_14h):
         assert np.abs(naive.x[:, :3] - clean.x[:, :3]).max() > 0.5 * sig  # the blunders do matter
     finally:
         sc.used.value[:] = saved
+
+
+def test_gauss_newton_chain_solver_equals_ipopt(od_14h):
+    """The default solver (Gauss-Newton steps by the chain smoother) and IPOPT + MUMPS reach one solution."""
+    run, sc = od_14h
+    op = odproblem.build(sc)
+    op.estimated = (0, 1)
+    gn = batch.estimate(op, run.batch)
+    ip = batch.estimate(op, run.batch.model_copy(update={"solver": "ipopt", "tol": 1e-10}))
+    assert gn.converged and ip.converged
+    assert np.abs(gn.x[:, :3] - ip.x[:, :3]).max() < 1e-3
+    for name in ("gm", "srp_scale"):
+        assert abs(gn.params[name]["value"] - ip.params[name]["value"]) < 0.01 * ip.params[name]["sigma"]
+    np.testing.assert_allclose(gn.cov_x, ip.cov_x, rtol=1e-6, atol=1e-9 * np.abs(ip.cov_x).max())

@@ -1,0 +1,70 @@
+"""CasADi Functions compiled to machine code once, cached on disk, loaded in every later process.
+
+The Gauss-Newton step evaluates the Jacobian of one RK4 interval at every
+interval of the arc (5,760 for 4 days); in CasADi's virtual machine that is
+most of an iteration, compiled it is six times faster. The C code CasADi
+generates is hashed; the shared library built from it by the system C
+compiler (``$CC``, default ``cc``) is kept under the cache folder
+(cache.default_dir()/compiled) and reused by every process and study worker.
+Without a compiler, or with ``SLINAV_COMPILE=off``, the Function is used as
+it is (same numbers, slower).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import casadi as ca
+
+from . import cache
+
+_LOADED: dict[str, ca.Function] = {}
+_WARNED: list[str] = []
+
+
+def _compiler() -> str | None:
+    if os.environ.get("SLINAV_COMPILE", "").lower() == "off":
+        return None
+    return shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
+
+
+def compiled(fn: ca.Function) -> ca.Function:
+    """fn as a compiled external Function with the same name and signature (or fn itself if that cannot be)."""
+    cc = _compiler()
+    folder = cache.default_dir()
+    if cc is None or folder is None:
+        return fn
+    with tempfile.TemporaryDirectory() as tmp:
+        src = Path(tmp) / f"{fn.name()}.c"
+        gen = ca.CodeGenerator(src.name, {"with_header": False})
+        gen.add(fn)
+        gen.generate(tmp + os.sep)
+        code = src.read_bytes()
+        key = hashlib.sha256(code + ca.__version__.encode()).hexdigest()[:20]
+        if key in _LOADED:
+            return _LOADED[key]
+        out_dir = Path(folder) / "compiled"
+        out_dir.mkdir(parents=True, exist_ok=True)
+        lib = out_dir / f"{fn.name()}-{key}.so"
+        if not lib.is_file():
+            from filelock import FileLock
+
+            with FileLock(str(lib) + ".lock"):
+                if not lib.is_file():
+                    part = Path(tmp) / lib.name
+                    proc = subprocess.run([cc, "-shared", "-fPIC", "-O1", str(src), "-o", str(part), "-lm"],
+                                          capture_output=True, text=True)
+                    if proc.returncode != 0:
+                        if not _WARNED:
+                            _WARNED.append(proc.stderr)
+                        return fn
+                    shutil.move(str(part), str(lib.with_suffix(".so.part")))
+                    os.replace(lib.with_suffix(".so.part"), lib)
+    ext = ca.external(fn.name(), str(lib))
+    _LOADED[key] = ext
+    return ext
