@@ -15,7 +15,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from . import forces
+from . import compiled, forces
 from .constants import SOLAR_FLUX_1AU_WPM2, SPEED_OF_LIGHT_MPS, AU_M
 
 
@@ -168,8 +168,24 @@ def plate_functions(plates: forces.PlateModel):
         srp = ca.Function("srp_sc", [s, p, lit], [forces.plate_acceleration_sc(plates, s, p, lit)])
         thermal = ca.Function("thermal_sc", [s, p, lit, frac], [forces.thermal_recoil_sc(plates, s, p, frac, lit)])
         body = ca.Function("body_light_sc", [s, p, n_arr], [forces.plate_acceleration_sc(plates, s, p, array_normal_sc=n_arr)])
-        _PLATE_FUNCTIONS[key] = (plates, srp, thermal, body)
+        _PLATE_FUNCTIONS[key] = (plates, *(_Batched(compiled.compiled(f)) for f in (srp, thermal, body)))
     return _PLATE_FUNCTIONS[key][1:]
+
+
+class _Batched:
+    """A Function evaluated over m samples at once, its map built once per m (building one costs ~20 ms)."""
+
+    def __init__(self, fn: ca.Function):
+        self.fn = fn
+        self._maps: dict[int, ca.Function] = {}
+
+    def map(self, m: int) -> ca.Function:
+        f = self._maps.get(m)
+        if f is None:
+            if len(self._maps) > 16:
+                self._maps.clear()
+            f = self._maps[m] = self.fn.map(m)
+        return f
 
 
 def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, chunk: int = 20000,
