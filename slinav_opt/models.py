@@ -168,15 +168,19 @@ def plate_functions(plates: forces.PlateModel):
         srp = ca.Function("srp_sc", [s, p, lit], [forces.plate_acceleration_sc(plates, s, p, lit)])
         thermal = ca.Function("thermal_sc", [s, p, lit, frac], [forces.thermal_recoil_sc(plates, s, p, frac, lit)])
         body = ca.Function("body_light_sc", [s, p, n_arr], [forces.plate_acceleration_sc(plates, s, p, array_normal_sc=n_arr)])
-        _PLATE_FUNCTIONS[key] = (plates, *(_Batched(compiled.compiled(f)) for f in (srp, thermal, body)))
+        _PLATE_FUNCTIONS[key] = (plates, *(_Batched(compiled.compiled(f), f) for f in (srp, thermal, body)))
     return _PLATE_FUNCTIONS[key][1:]
 
 
 class _Batched:
-    """A Function evaluated over m samples at once, its map built once per m (building one costs ~20 ms)."""
+    """A Function evaluated over m samples at once, its map built once per m (building one costs ~20 ms).
 
-    def __init__(self, fn: ca.Function):
-        self.fn = fn
+    fn is what is evaluated (compiled where possible); symbolic is the CasADi
+    expression graph it came from (derivatives, checks).
+    """
+
+    def __init__(self, fn: ca.Function, symbolic: ca.Function):
+        self.fn, self.symbolic = fn, symbolic
         self._maps: dict[int, ca.Function] = {}
 
     def map(self, m: int) -> ca.Function:

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .plotting import figure
+
 
 def _atomic_write(path: Path, write) -> Path:
     path = Path(path)
@@ -90,14 +92,6 @@ def save_figure(fig, path) -> Path:
     return out
 
 
-def figure(nrows=1, ncols=1, **kw):
-    """A matplotlib figure on the non-interactive backend."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(nrows, ncols, **kw)
 
 
 def format_env_table(summary: dict) -> str:

@@ -138,7 +138,7 @@ def table6(out, study, specs, records, cells) -> dict:
 
 def _figure8(out: Path, specs, records, problem_name, variants, estimators):
     """Position error and 1-sigma in RTN, DSN only vs the 1e-9 accelerometer, full DSN, profile 1 (the paper's Fig. 8)."""
-    from .report import figure
+    from .plotting import figure
 
     est = "ckf" if "ckf" in estimators else estimators[0]
     var = "study" if "study" in variants else variants[0]
@@ -205,7 +205,7 @@ def budget(out, study, specs, records, cells) -> dict:
     extra = {"budget.csv": rows}
     if not rows:
         return extra
-    from .report import figure
+    from .plotting import figure
 
     others = [c for c in label_columns(study) if c != "variant"]
     panels = list(dict.fromkeys(tuple(r[k] for k in others) for r in rows))

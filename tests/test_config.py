@@ -28,11 +28,18 @@ def test_shipped_problems_and_runs_load():
     for p in (PROBLEM_A, PROBLEM_B):
         prob = load_problem(p)
         assert isinstance(prob, Problem) and prob.tracking.range_sigma_m == 3.0
-    runs = sorted((ROOT / "configs").glob("*.yaml"))
-    assert runs, "configs/ ships run configurations"
+    files = sorted((ROOT / "configs").glob("*.yaml"))
+    studies = [f for f in files if "base" in yaml.safe_load(f.read_text())]
+    runs = [f for f in files if f not in studies]
+    assert runs and studies, "configs/ ships run configurations and study files"
     for r in runs:
         run, prob = load_run(r)
         assert prob.name.startswith("orex_orbit_")
+    from slinav_opt.config import load_study
+
+    for f in studies:
+        study, cells = load_study(f)
+        assert cells and all(p.name.startswith("orex_orbit_") for _, _, p in cells)
 
 
 def _run_env(path, capsys):

@@ -135,9 +135,12 @@ def test_dish_shadowing_geometry():
 
 
 def test_plate_function_jacobians(plates_a):
-    srp, thermal, body = models.plate_functions(plates_a)
+    batched = models.plate_functions(plates_a)
+    srp, thermal, body = (b.symbolic for b in batched)
     s = np.array([0.8, 0.3, 0.52]); s /= np.linalg.norm(s)
     lit = np.ones(len(plates_a.areas_m2))
+    # what is evaluated (compiled) is the symbolic model, to the last bit
+    np.testing.assert_array_equal(np.asarray(batched[0].fn(s, 4.5e-6, lit)), np.asarray(srp(s, 4.5e-6, lit)))
     fd_check(srp, [s, 4.5e-6, lit], 0, step=1e-7)
     fd_check(srp, [s, 4.5e-6, lit], 1, step=1e-9)
     fd_check(thermal, [s, 4.5e-6, lit, 0.3], 0, step=1e-7)
