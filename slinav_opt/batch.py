@@ -85,26 +85,33 @@ def build_nlp(prob: odproblem.ODProblem):
     return z, wts, r, ca.vec(g), X, W, p_full
 
 
-def estimate(prob: odproblem.ODProblem, settings, progress=None) -> Estimate:
+def estimate(prob: odproblem.ODProblem, settings, progress=None, edit_sigma: float | None = None) -> Estimate:
     """Solve the arc; raise nothing on non-convergence: the Estimate says converged=False and why.
 
+    edit_sigma: measurements whose post-fit residual exceeds it (in sigmas)
+    are edited and the arc solved again, until the edited set is stable.
     With settings.refresh_inputs = n, the position-dependent known inputs are
     re-evaluated along each solution and the arc solved again, n times.
     """
     solve = _solve_gn if settings.solver == "gauss-newton" else _solve
-    est = solve(prob, settings, progress)
+    saved = [(b.active, b.sigma_scale) for b in prob.blocks]
+    try:  # edits and robust weights belong to this solve: the problem is left as it came (a CKF may follow)
+        est = solve(prob, settings, progress, edit_sigma)
+    finally:
+        for b, (active, scale) in zip(prob.blocks, saved):
+            b.active, b.sigma_scale = active, scale
     for _ in range(settings.refresh_inputs):
         if not est.converged or "scenario" not in prob.info:
             break
         prob = odproblem.build(prob.info["scenario"], progress, reference=est.x, x0_prior=prob.x0_prior)
-        again = solve(prob, settings, progress)
+        again = solve(prob, settings, progress, edit_sigma)
         again.iterations += est.iterations
         again.solve_time_s += est.solve_time_s
         est = again
     return est
 
 
-def _solve(prob: odproblem.ODProblem, settings, progress=None) -> Estimate:
+def _solve(prob: odproblem.ODProblem, settings, progress=None, edit_sigma=None) -> Estimate:
     say = progress or (lambda m: None)
     t0 = time.perf_counter()
     z, wts, r, g, X, W, p_full = build_nlp(prob)
@@ -126,7 +133,7 @@ def _solve(prob: odproblem.ODProblem, settings, progress=None) -> Estimate:
     weights = np.ones(wts.numel())
     z0 = np.zeros(z.numel())
     ipopt_s, iters, status, ok = 0.0, 0, "", False
-    outer = 1 + (3 if settings.huber_sigma else 0) + (2 if settings.outlier_sigma else 0)
+    outer = 1 + (3 if settings.huber_sigma else 0) + (3 if edit_sigma else 0)
     for rnd in range(outer):
         t = time.perf_counter()
         sol = solver(x0=z0, p=np.sqrt(weights), lbg=0.0, ubg=0.0)
@@ -139,7 +146,7 @@ def _solve(prob: odproblem.ODProblem, settings, progress=None) -> Estimate:
         say(f"IPOPT round {rnd + 1}: {status} in {st['iter_count']} iterations, cost {float(sol['f']):.6g}")
         if not ok:
             break
-        new = _reweight(prob, z0, r, z, wts, weights, settings)
+        new = _reweight(prob, z0, r, z, wts, weights, settings, edit_sigma)
         if new is None:
             break
         weights = new
@@ -169,16 +176,16 @@ def _apply_edits(prob, weights):
         off += m * d
 
 
-def _reweight(prob, z_sol, r, z, wts, weights, settings):
+def _reweight(prob, z_sol, r, z, wts, weights, settings, edit_sigma):
     """Huber weights or n-sigma edits from the current solution's residuals; None when nothing changes."""
-    if not (settings.huber_sigma or settings.outlier_sigma):
+    if not (settings.huber_sigma or edit_sigma):
         return None
     rf = ca.Function("r", [z, wts], [r])
     n_prior = 6 + 3 * prob.n_intervals + len(prob.estimated)
     full = np.asarray(rf(z_sol, np.ones(wts.numel()))).ravel()[n_prior:]
-    new = weights.copy()
-    if settings.outlier_sigma:
-        new[np.abs(full) > settings.outlier_sigma] = 0.0
+    new = np.ones_like(weights)
+    if edit_sigma:
+        new[np.abs(full) > edit_sigma] = 0.0
     if settings.huber_sigma:
         a = np.abs(full)
         hub = np.where(a <= settings.huber_sigma, 1.0, settings.huber_sigma / np.maximum(a, 1e-300))
@@ -234,20 +241,20 @@ def _gauss_newton(prob, x, w, p, max_iter, say):
     return lin, max_iter, False, f"no convergence in {max_iter} iterations"
 
 
-def _solve_gn(prob: odproblem.ODProblem, settings, progress=None) -> Estimate:
+def _solve_gn(prob: odproblem.ODProblem, settings, progress=None, edit_sigma=None) -> Estimate:
     say = progress or (lambda m: None)
     t0 = time.perf_counter()
     n = prob.n_intervals
     odproblem.linearize(prob, prob.x_ref, np.zeros((n, 3)), np.zeros(len(odproblem.PARAMS)))  # builds the Functions
     build_s = time.perf_counter() - t0
     x, w, p = prob.x_ref.copy(), np.zeros((n, 3)), np.zeros(len(odproblem.PARAMS))
-    iters, rounds = 0, 1 + (3 if settings.huber_sigma else 0) + (2 if settings.outlier_sigma else 0)
+    iters, rounds = 0, 1 + (3 if settings.huber_sigma else 0) + (3 if edit_sigma else 0)
     t = time.perf_counter()
     for rnd in range(rounds):
         lin, k, ok, message = _gauss_newton(prob, x, w, p, settings.max_iter, say)
         iters += k
         x, w, p = lin.x, lin.w, lin.p
-        if not ok or not _reweight_rows(prob, lin, settings):
+        if not ok or not _reweight_rows(prob, lin, settings, edit_sigma):
             break
     solve_s = time.perf_counter() - t
     t = time.perf_counter()
@@ -263,15 +270,15 @@ def _solve_gn(prob: odproblem.ODProblem, settings, progress=None) -> Estimate:
                     resid, ok, iters, total, timings, message)
 
 
-def _reweight_rows(prob, lin, settings) -> bool:
+def _reweight_rows(prob, lin, settings, edit_sigma) -> bool:
     """n-sigma edits (blk.active) or Huber weights (blk.sigma_scale) from the residuals at lin; True if any changed."""
-    if not (settings.huber_sigma or settings.outlier_sigma):
+    if not (settings.huber_sigma or edit_sigma):
         return False
     changed = False
     for blk, (_index, resid, *_rest) in zip(prob.blocks, lin.rows):
         z = np.abs(resid / blk.sigma)
-        if settings.outlier_sigma:
-            active = (z <= settings.outlier_sigma).all(axis=1)
+        if edit_sigma:
+            active = (z <= edit_sigma).all(axis=1)
             if blk.active is None or (active != blk.active).any():
                 changed = changed or blk.active is not None or not active.all()
                 blk.active = active

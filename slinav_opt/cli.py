@@ -75,12 +75,13 @@ def main(argv=None) -> int:
         parser.print_help()
         return 2
     from .ephemeris import EphemerisError
+    from .scenario import DataError
     from .tdm import TdmError
     from .truth import TruthError
 
     try:
         return int(args.func(args) or 0)
-    except (ConfigError, InputError, EphemerisError, TdmError) as exc:
+    except (ConfigError, InputError, EphemerisError, TdmError, DataError) as exc:
         if args.debug:
             raise
         print(f"slinav-opt: error: {exc}", file=sys.stderr)

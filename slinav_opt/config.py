@@ -275,8 +275,8 @@ class BatchSettings(_Frozen):
     consider: tuple[Literal["gm", "srp_scale", "accel_bias"], ...] = ()
     srp_scale_sigma: PositiveFloat = 0.1
     accel_bias_sigma_mps2: PositiveFloat = 1e-8
-    outlier_sigma: Annotated[float, Field(gt=0)] | None = None
-    huber_sigma: Annotated[float, Field(gt=0)] | None = None
+    huber_sigma: Annotated[float, Field(gt=0)] | None = Field(
+        None, description="Huber loss threshold (sigmas), iteratively reweighted; editing (edit_sigma) still applies")
     print_level: Annotated[int, Field(ge=0, le=12)] = 0
     refresh_inputs: Annotated[int, Field(ge=0, le=5)] = Field(
         0, description="re-solves with albedo/IR and light-time geometry re-evaluated along the solution (cm-level effects)"
@@ -285,7 +285,6 @@ class BatchSettings(_Frozen):
 
 class CkfSettings(_Frozen):
     extended: bool = False
-    edit_sigma: Annotated[float, Field(gt=0)] | None = None
 
 
 class TruthKernels(_Frozen):
@@ -307,6 +306,12 @@ class Run(_Frozen):
     )
     process_noise_sigma_mps2: PositiveFloat = Field(1e-8, description="white stochastic acceleration per interval")
     weights: Weights = Weights()
+    edit_sigma: Annotated[float, Field(gt=0)] | None = Field(
+        5.0, description="n-sigma editing in both estimators: the batch drops post-fit residuals beyond it (and "
+                         "re-solves), the CKF prefit residuals beyond it (innovation sigma); null = off")
+    postfit_max_rms_sigma: PositiveFloat = Field(
+        3.0, description="post-fit check: a measurement type whose residual RMS exceeds this many sigmas makes the "
+                         "estimate suspect (exit 3)")
     noise_free: bool = Field(False, description="simulate observations without noise (twin experiments)")
     observations_tdm: str | None = Field(None, description="read observations from this CCSDS TDM instead of simulating them")
     truth_kernels: TruthKernels | None = Field(None, description="take the truth from SPK + CK + SCLK (e.g. NAIF's reconstructed OSIRIS-REx kernels)")
@@ -356,6 +361,12 @@ def _fields_at(model: type[BaseModel], loc: tuple) -> list[str]:
     return [f for f in model.model_fields if f != "source_dir"]
 
 
+MOVED = {  # keys of earlier versions -> where they went
+    "batch.outlier_sigma": "use the top-level edit_sigma (n-sigma editing in both estimators, default 5)",
+    "ckf.edit_sigma": "use the top-level edit_sigma (n-sigma editing in both estimators, default 5)",
+}
+
+
 def _format(path: Path, model: type[BaseModel], err: ValidationError) -> str:
     errors = err.errors()
     first = errors[0]
@@ -371,6 +382,9 @@ def _format(path: Path, model: type[BaseModel], err: ValidationError) -> str:
     if first["type"] == "missing":
         return f"{path}: {where}: missing required key{more}"
     if first["type"] == "extra_forbidden":
+        moved = MOVED.get(".".join(str(x) for x in loc))
+        if moved:
+            return f"{path}: {where}: this key moved: {moved}"
         allowed = _fields_at(model, loc)
         close = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
         hint = f"; did you mean {close[0]!r}?" if close else f"; allowed keys: {', '.join(allowed)}"

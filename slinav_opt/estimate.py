@@ -17,7 +17,7 @@ class Estimate:
     cov_x: np.ndarray  # (N+1, 6, 6)
     w_sc_mps2: np.ndarray  # (N, 3) stochastic accelerations, spacecraft frame
     params: dict  # name -> {"value", "sigma", "mode"}
-    residuals: dict  # type -> {"et_s", "normalized" (M, d), "sigma" (M, d), "active" (M,)}
+    residuals: dict  # type -> {"et_s", "normalized" (M, d), "sigma" (M, d), "active" (M,), "edited" (M,)}
     converged: bool
     iterations: int
     solve_time_s: float
@@ -26,22 +26,31 @@ class Estimate:
     nis: np.ndarray | None = None
 
     def residual_rms_sigma(self) -> dict:
+        """RMS of the whitened post-fit residuals per type, over the points the estimate used (edited excluded)."""
         out = {}
         for k, r in self.residuals.items():
             z = r["normalized"][r["active"]]
             out[k] = float(np.sqrt(np.mean(z**2))) if z.size else None
         return out
 
+    def edited_counts(self) -> dict:
+        return {k: int(r["edited"].sum()) for k, r in self.residuals.items()}
 
-def postfit_residuals(prob, x, w, p_full, lin=None) -> dict:
-    """Whitened residuals (observed - computed) / sigma at an estimate, per measurement type.
+
+def postfit_residuals(prob, x, w, p_full, lin=None, edited=None) -> dict:
+    """Whitened residuals (observed - computed) / configured sigma at an estimate, per measurement type.
 
     lin: a linearization already made at this estimate, whose residuals are reused.
+    edited: per block, (M,) True where the estimator edited the point; by
+    default the blocks' own active flags say it. Robust (Huber) weights do not
+    enter: the residuals are normalized by the configured sigma.
     """
     lin = lin if lin is not None else odproblem.linearize(prob, x, w, p_full)
     out = {}
-    for blk, (index, resid, *_rest, sigma, active) in zip(prob.blocks, lin.rows):
-        out[blk.name] = {"et_s": blk.et_s, "normalized": resid / sigma, "sigma": sigma, "active": active}
+    for b, (blk, (index, resid, *_rest, sigma, active)) in enumerate(zip(prob.blocks, lin.rows)):
+        ed = ~active if edited is None else np.asarray(edited[b], dtype=bool)
+        out[blk.name] = {"et_s": blk.et_s, "normalized": resid / blk.sigma, "sigma": blk.sigma, "active": ~ed,
+                         "edited": ed}
     return out
 
 

@@ -10,9 +10,22 @@ from . import batch, kalman, metrics, odproblem, scenario
 def solve(prob, run, estimator: str, progress=None):
     """Run one estimator (batch, ckf or ckf+smoother) on an OD problem."""
     if estimator == "batch":
-        return batch.estimate(prob, run.batch, progress)
-    return kalman.estimate(prob, smoother=estimator == "ckf+smoother", edit_sigma=run.ckf.edit_sigma,
+        return batch.estimate(prob, run.batch, progress, edit_sigma=run.edit_sigma)
+    return kalman.estimate(prob, smoother=estimator == "ckf+smoother", edit_sigma=run.edit_sigma,
                            extended=run.ckf.extended, progress=progress)
+
+
+def check(est, run) -> tuple[str, str]:
+    """(status, reason) after the solve: failed (did not converge), suspect (a type's residual RMS beyond the
+    configured bound), or ok."""
+    if not est.converged:
+        return "failed", f"{est.estimator} did not converge: {est.message}"
+    bad = {k: v for k, v in est.residual_rms_sigma().items() if v is not None and v > run.postfit_max_rms_sigma}
+    if bad:
+        worst = ", ".join(f"{k} {v:.1f}" for k, v in bad.items())
+        return "suspect", (f"post-fit residual RMS beyond {run.postfit_max_rms_sigma:g} sigma ({worst} sigma): "
+                           "the data do not fit the model (wrong station, blunders, or a bad a priori?)")
+    return "ok", ""
 
 
 def prepare(problem, run, progress=None):
@@ -28,11 +41,13 @@ def summarize(est, sc) -> tuple[dict, dict]:
     full schedule, so full and reduced DSN are scored over the same span.
     """
     s = metrics.score(est, sc.truth, sc.observations.passes, sc.problem.tracking.score_from_pass)
+    status, reason = check(est, sc.run)
     return {
-        "estimator": est.estimator, "converged": bool(est.converged), "iterations": int(est.iterations),
+        "estimator": est.estimator, "status": status, "reason": reason,
+        "converged": bool(est.converged), "iterations": int(est.iterations),
         "solve_time_s": float(est.solve_time_s), "timings": est.timings, "message": est.message,
         "rms_rtn_m": s["rms_rtn_m"], "nees_mean": s["nees_mean"], "within_3sigma_fraction": s["within_3sigma_fraction"],
-        "residual_rms_sigma": est.residual_rms_sigma(), "params": est.params,
+        "residual_rms_sigma": est.residual_rms_sigma(), "edited": est.edited_counts(), "params": est.params,
     }, s
 
 

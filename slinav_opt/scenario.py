@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+
+import numpy as np
 
 from . import cache, ephemeris, tracking, truth
+from .constants import SPEED_OF_LIGHT_MPS
 from .attitude import AttitudeSchedule
 
 
@@ -18,6 +21,7 @@ class Scenario:
     truth: truth.Truth
     observations: tracking.Observations  # the full simulated set
     used: tracking.Observations  # what the run's estimator processes
+    dropped: dict = field(default_factory=dict)  # observations read but outside the arc, per type
 
     @property
     def passes(self):
@@ -54,10 +58,26 @@ def simulated_world(problem, et0: float, et1: float, progress=None) -> truth.Tru
     return cache.cached(key, build_world)
 
 
+class DataError(ValueError):
+    """The observations cannot support the run as configured (one-line message; bad input)."""
+
+
 def build(problem, run, progress=None, truth_world: truth.Truth | None = None) -> Scenario:
-    """Simulate (or reuse) the truth and the observations of one Monte Carlo profile (run.seed)."""
+    """Simulate (or reuse) the truth and the observations of one Monte Carlo profile (run.seed).
+
+    Observations read from a TDM are read (and checked) before any truth is
+    propagated; points outside the arc are dropped and counted.
+    """
     say = progress or (lambda msg: None)
     et0, et1 = arc_bounds(problem, run)
+    read = None
+    if run.observations_tdm is not None:
+        from . import tdm
+
+        say(f"reading observations from {run.observations_tdm}")
+        trk = problem.tracking
+        read = tdm.read_tdm(run.resolve(run.observations_tdm), [s.name for s in problem.stations], trk.range_sigma_m,
+                            trk.doppler_sigma_mps, run.accelerometer_sigma_mps2)
     if truth_world is None:
         if run.truth_kernels is not None:
             k = run.truth_kernels
@@ -68,13 +88,11 @@ def build(problem, run, progress=None, truth_world: truth.Truth | None = None) -
         else:
             truth_world = simulated_world(problem, et0, et1, say)
     eph = truth_world.eph
-    if run.observations_tdm is not None:
-        from . import tdm
-
-        say(f"reading observations from {run.observations_tdm}")
-        trk = problem.tracking
-        obs = tdm.read_tdm(run.resolve(run.observations_tdm), [s.name for s in problem.stations], trk.range_sigma_m,
-                           trk.doppler_sigma_mps, run.accelerometer_sigma_mps2)
+    dropped = {}
+    if read is not None:
+        obs, dropped = _inside_arc(read, eph, et0, et1)
+        if any(dropped.values()):
+            say("dropped observations outside the arc: " + ", ".join(f"{k} {v}" for k, v in dropped.items() if v))
     else:
         sched = truth_world.schedule or AttitudeSchedule.from_config(problem.attitude, et0, et1)
         passes = _planned_passes(problem, eph, sched)
@@ -82,4 +100,25 @@ def build(problem, run, progress=None, truth_world: truth.Truth | None = None) -
         obs = tracking.simulate(problem, run, eph, truth_world, passes, run.seed, ephemeris.utc_second_grid)
     drop = problem.tracking.reduced_drop_passes if run.dsn == "reduced" else ()
     used = obs.select(run.measurements, drop)
-    return Scenario(problem, run, et0, et1, eph, truth_world, obs, used)
+    counts = used.counts()
+    for m in run.measurements:
+        n = counts[m] if m == "accelerometer" else sum(counts[m].values())
+        if n == 0:
+            where = run.observations_tdm or "the simulated schedule"
+            raise DataError(f"the run lists {m} measurements but {where} has none inside the arc "
+                            f"({ephemeris.utc_from_et(et0, 0)} .. {ephemeris.utc_from_et(et1, 0)}, {run.dsn} DSN)")
+    return Scenario(problem, run, et0, et1, eph, truth_world, obs, used, dropped)
+
+
+def _inside_arc(obs, eph, et0: float, et1: float):
+    """Observations whose whole light-time path (and delta-V sample) lies inside the arc, and the counts dropped."""
+    lt = np.linalg.norm(eph.earth_from_bennu(obs.et_s), axis=1) / SPEED_OF_LIGHT_MPS if len(obs.et_s) else np.zeros(0)
+    keep = (obs.et_s - 2.0 * lt - obs.doppler_count_s >= et0) & (obs.et_s <= et1)
+    keep_dv = (obs.dv_et_s >= et0) & (obs.dv_et_s + obs.dv_sample_s <= et1 + 1e-6)
+    dropped = {"range": int(np.sum(~keep & (obs.kind == tracking.RANGE))),
+               "doppler": int(np.sum(~keep & (obs.kind == tracking.DOPPLER))), "accelerometer": int(np.sum(~keep_dv))}
+    kept = tracking.Observations(obs.kind[keep], obs.station[keep], obs.et_s[keep], obs.value[keep], obs.sigma[keep],
+                                 obs.pass_number[keep], obs.dv_et_s[keep_dv], obs.dv_sc_mps[keep_dv],
+                                 obs.dv_sigma_mps if keep_dv.any() else None, obs.doppler_count_s, obs.dv_sample_s,
+                                 [p for p in obs.passes if np.any(keep & (obs.pass_number == p.number))])
+    return kept, dropped

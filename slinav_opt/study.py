@@ -120,9 +120,7 @@ def run_group(specs: list[RunSpec], cache_dir: str | None = None) -> list[tuple[
         try:
             est = runner.solve(prob, s.run, s.run.estimator)
             summary, score = runner.summarize(est, sc)
-            status = "ok" if est.converged else "failed"
-            reason = "" if est.converged else f"did not converge: {est.message}"
-            rec = _record(s, status, reason, summary, time.perf_counter() - t, prep_s)
+            rec = _record(s, summary["status"], summary["reason"], summary, time.perf_counter() - t, prep_s)
             out.append((rec, runner.series(est, sc, score)))
         except Exception as exc:  # noqa: BLE001
             out.append((_record(s, "failed", _reason(exc), None, time.perf_counter() - t, prep_s), {}))
@@ -144,7 +142,7 @@ def _record(spec: RunSpec, status: str, reason: str, summary: dict | None, wall_
                     "nees_mean": summary["nees_mean"], "within_3sigma_fraction": summary["within_3sigma_fraction"],
                     "solve_time_s": summary["solve_time_s"], "iterations": summary["iterations"],
                     "params": summary["params"], "residual_rms_sigma": summary["residual_rms_sigma"],
-                    "message": summary["message"]})
+                    "edited": summary["edited"], "message": summary["message"]})
     else:
         rec["converged"] = False
     return rec

@@ -72,9 +72,17 @@ def read_tdm(path, stations, range_sigma_m: float, doppler_sigma_mps: float, dv_
     """Parse a TDM written by this tool or by a DSN-like source; all-or-nothing, errors name the line."""
     path = Path(path)
     try:
-        text = path.read_text()
+        raw_bytes = path.read_bytes()
+    except FileNotFoundError:
+        raise TdmError(f"{path}: file not found") from None
     except OSError as exc:
-        raise TdmError(f"{path}: cannot read: {exc}") from None
+        raise TdmError(f"{path}: cannot read: {exc.strerror}") from None
+    try:
+        text = raw_bytes.decode("utf-8")
+    except UnicodeDecodeError:
+        text = None
+    if text is None or "\x00" in text:
+        raise TdmError(f"{path}: not a text file (a CCSDS TDM in KVN is plain text)")
     known = set(stations)
     kinds, sts, ets, vals, pnums, dv_t, dv = [], [], [], [], [], [], []
     passes: list[Pass] = []
@@ -119,7 +127,15 @@ def read_tdm(path, stations, range_sigma_m: float, doppler_sigma_mps: float, dv_
                     fail(i, f"RANGE_UNITS must be km, got {meta['RANGE_UNITS']}")
                 if meta.get("TIMETAG_REF", "RECEIVE") != "RECEIVE":
                     fail(i, "TIMETAG_REF must be RECEIVE")
-                count_s = number(i, meta.get("INTEGRATION_INTERVAL", "60"))
+                path_ids = [x.strip() for x in meta.get("PATH", "1,2,1").split(",")]
+                if len(path_ids) != 3 or path_ids[0] != path_ids[2] or path_ids[0] == path_ids[1]:
+                    fail(i, f"PATH = {meta.get('PATH')}: only two-way tracking (e.g. PATH = 1,2,1) is modelled")
+                seg_count_s = number(i, meta.get("INTEGRATION_INTERVAL", "60"))
+                if seg_count_s <= 0:
+                    fail(i, f"INTEGRATION_INTERVAL must be positive, got {seg_count_s:g}")
+                if passes and seg_count_s != count_s:
+                    fail(i, f"INTEGRATION_INTERVAL {seg_count_s:g} differs from the earlier segments' {count_s:g}")
+                count_s = seg_count_s
                 passes.append(Pass(len(passes) + 1, p1, epoch(i, meta["START_TIME"]) if "START_TIME" in meta else math.nan,
                                    epoch(i, meta["STOP_TIME"]) if "STOP_TIME" in meta else math.nan))
             state = "meta_done"
@@ -137,6 +153,8 @@ def read_tdm(path, stations, range_sigma_m: float, doppler_sigma_mps: float, dv_
         if line.startswith("COMMENT"):
             body = line[len("COMMENT"):].split()
             if state == "data" and body[:1] == ["SLINAV_DV_SC"]:
+                if meta.get("PARTICIPANT_1") != SPACECRAFT:
+                    fail(i, "accelerometer record in a station segment (PARTICIPANT_1 must be the spacecraft)")
                 if len(body) != 5:
                     fail(i, "SLINAV_DV_SC needs a time tag and three components")
                 t = epoch(i, body[1])
@@ -162,6 +180,8 @@ def read_tdm(path, stations, range_sigma_m: float, doppler_sigma_mps: float, dv_
             parts = value.split()
             if key not in ("RANGE", "DOPPLER_INTEGRATED"):
                 fail(i, f"unsupported data keyword {key}")
+            if meta.get("PARTICIPANT_1") == SPACECRAFT:
+                fail(i, f"{key} record in the spacecraft's segment (station records need PARTICIPANT_1 = a station)")
             if len(parts) != 2:
                 fail(i, f"{key} needs a time tag and a value")
             t = epoch(i, parts[0])

@@ -182,17 +182,17 @@ def test_outlier_editing_and_huber_reject_gross_errors(od_14h):
     saved = sc.used.value.copy()
     sc.used.value[rng_rows] += 60.0 * 3.0  # 60-sigma range blunders
     try:
-        for key in ("outlier_sigma", "huber_sigma"):
-            st = run.batch.model_copy(update={key: 5.0 if key == "outlier_sigma" else 2.0})
+        for key in ("edit_sigma", "huber_sigma"):
+            st = run.batch.model_copy(update={"huber_sigma": 2.0}) if key == "huber_sigma" else run.batch
             op = odproblem.build(sc)
-            est = batch.estimate(op, st)
+            est = batch.estimate(op, st, edit_sigma=5.0 if key == "edit_sigma" else None)
             assert est.converged
             diff = np.abs(est.x[:, :3] - clean.x[:, :3]).max()
             sig = np.sqrt(np.einsum("kii->ki", clean.cov_x[:, :3, :3])).min()
             assert diff < 0.5 * sig, (key, diff, sig)
-            if key == "outlier_sigma":
-                rng_block = next(b for b in op.blocks if b.name == "range")
-                assert (~rng_block.active).sum() >= 5
+            if key == "edit_sigma":
+                assert est.residuals["range"]["edited"].sum() >= 5
+                assert all(b.active is None for b in op.blocks)  # the problem is left as it came
         naive = batch.estimate(odproblem.build(sc), run.batch)
         assert np.abs(naive.x[:, :3] - clean.x[:, :3]).max() > 0.5 * sig  # the blunders do matter
     finally:
