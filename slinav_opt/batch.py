@@ -224,10 +224,11 @@ def _gauss_newton(prob, x, w, p, max_iter, say):
         if est:
             dp[est] = step[-1, 9:]
         alpha = 1.0
+        tiny = np.abs(dx[:, :3]).max() < POSITION_TOL_M  # at the solution: the merit is rounding noise, take the step
         while True:
             trial = odproblem.linearize(prob, lin.x + alpha * dx, lin.w + alpha * dw, lin.p + alpha * dp)
             phi_t, cost_t = _merit(prob, trial)
-            if np.isfinite(phi_t) and phi_t <= phi + 1e-12 * abs(phi):
+            if np.isfinite(phi_t) and (tiny or phi_t <= phi + 1e-12 * abs(phi)):
                 break
             alpha *= 0.5
             if alpha < 1e-4:

@@ -1,71 +1,77 @@
-"""The ``slinav-opt`` command.
+"""The ``slinav-opt`` command: the one place where errors become exit codes.
 
-Exit status: 0 success, 1 a run that failed (e.g. an estimator that did not
-converge), 2 bad input (config, kernels, observation files): always one clear
-line on stderr, never a traceback.
+Exit status (every command):
+  0    success
+  2    bad input: config, arguments, observation files, kernel coverage, --out (one line on stderr)
+  3    the estimate failed (no convergence) or is suspect (post-fit check); its files go to --out.failed/.suspect
+  130  interrupted (SIGINT), 143 terminated (SIGTERM): --out is left exactly as it was
+  1    an internal error (a bug: --debug shows the traceback)
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
-from pathlib import Path
 
 from . import __version__
 from .config import ConfigError
+
+EXIT_CODES = """exit status:
+  0    success
+  2    bad input (config, arguments, observation files, kernel coverage, --out): one line on stderr
+  3    estimate failed or suspect (no convergence, post-fit residuals beyond the bound);
+       its files are written to OUT.failed or OUT.suspect, never over OUT
+  130  interrupted (Ctrl-C), 143 terminated (SIGTERM): OUT is left as it was
+  1    internal error (please report it; --debug shows the traceback)"""
 
 
 class InputError(ValueError):
     """Bad user input detected outside the config loader (one-line message)."""
 
 
-def _cmd_env(args) -> int:
-    from . import ephemeris, report
-    from .config import load_problem
+class Interrupted(BaseException):
+    """SIGINT or SIGTERM arrived: stop now, keep nothing half-done."""
 
-    problem = load_problem(args.problem)
-    et0 = ephemeris.et_from_utc(problem.arc.start_utc)
-    et1 = ephemeris.et_from_utc(problem.arc.end_utc)
-    eph = ephemeris.build_arc_ephemeris(problem, et0, et1)
-    summary = ephemeris.geometry_summary(problem, eph)
-    print(report.format_env_table(summary))
-    out = Path(args.out)
-    report.write_json(out / "summary.json", summary)
-    print(f"wrote {out / 'summary.json'}")
-    return 0
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
 
 
-def _commands():
-    """Subcommands registered by the modules that implement them: name -> (help, add_arguments, run)."""
-    cmds = {
-        "env": ("arc geometry: distances, Sun-Earth-probe angle, station visibility", _args_problem_out, _cmd_env),
-    }
-    try:
-        from . import commands
-    except ImportError:  # pragma: no cover - commands arrive with later modules
-        return cmds
-    cmds.update(commands.COMMANDS)
-    return cmds
+_RECEIVED: list[int] = []
 
 
-def _args_problem_out(p: argparse.ArgumentParser) -> None:
-    p.add_argument("problem", help="problem file, e.g. problems/orex_orbit_a.yaml")
-    p.add_argument("--out", default="out/env", help="output folder (default: out/env)")
+def _on_signal(signum, frame):
+    _RECEIVED.append(signum)
+    raise Interrupted(signum)
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .commands import COMMANDS, EXAMPLES
+
     parser = argparse.ArgumentParser(
         prog="slinav-opt",
-        description="Orbit determination with onboard accelerometers: batch (IPOPT) and Kalman estimators at Bennu.",
+        description="Orbit determination with onboard accelerometers: batch and Kalman estimators at Bennu.",
+        epilog="example:\n  slinav-opt run configs/orbit_a_batch.yaml --out out/orbit_a_batch\n\n" + EXIT_CODES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"slinav-opt {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the full traceback of a failure")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name, (help_text, add_args, run) in _commands().items():
-        p = sub.add_parser(name, help=help_text, description=help_text)
+    for name, (help_text, add_args, run) in COMMANDS.items():
+        example, outputs = EXAMPLES[name]
+        p = sub.add_parser(name, help=help_text, description=help_text,
+                           epilog=f"example:\n  {example}\n\noutputs: {outputs}\n\n{EXIT_CODES}",
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
         add_args(p)
         p.set_defaults(func=run)
     return parser
+
+
+def _interrupted(signum: int) -> int:
+    name = "terminated" if signum == signal.SIGTERM else "interrupted"
+    print(f"slinav-opt: {name}; the output folder was left as it was", file=sys.stderr)
+    return 128 + signum
 
 
 def main(argv=None) -> int:
@@ -75,27 +81,42 @@ def main(argv=None) -> int:
         parser.print_help()
         return 2
     from .ephemeris import EphemerisError
+    from .report import OutputError
     from .scenario import DataError
     from .tdm import TdmError
     from .truth import TruthError
 
+    _RECEIVED.clear()
+    previous = {s: signal.signal(s, _on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         return int(args.func(args) or 0)
-    except (ConfigError, InputError, EphemerisError, TdmError, DataError) as exc:
+    except (ConfigError, InputError, EphemerisError, TdmError, DataError, OutputError) as exc:
         if args.debug:
             raise
         print(f"slinav-opt: error: {exc}", file=sys.stderr)
         return 2
+    except Interrupted as exc:
+        return _interrupted(exc.signum)
+    except KeyboardInterrupt:
+        return _interrupted(_RECEIVED[-1] if _RECEIVED else signal.SIGINT)
     except TruthError as exc:
         if args.debug:
             raise
         print(f"slinav-opt: failed: {exc}", file=sys.stderr)
-        return 1
+        return 3
     except BrokenPipeError:
         return 0
-    except KeyboardInterrupt:
-        print("slinav-opt: interrupted; finished files are complete, nothing half-written was kept", file=sys.stderr)
-        return 130
+    except Exception as exc:  # noqa: BLE001 - the one place that turns a bug into a clear line
+        if _RECEIVED:  # a signal raised inside a native callback surfaces as another exception
+            return _interrupted(_RECEIVED[-1])
+        if args.debug:
+            raise
+        print(f"slinav-opt: internal error: {type(exc).__name__}: {exc} (run again with --debug for the traceback)",
+              file=sys.stderr)
+        return 1
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,11 +1,16 @@
-"""Subcommands of ``slinav-opt`` beyond ``env``: models, simulate, run, compare.
+"""Subcommands of ``slinav-opt``: env, models, simulate, run, compare, study.
 
-Each command loads its inputs through config.py, does its work through the
-library modules, and writes every file through report.py.
+Each command checks everything it can before working (arguments, files,
+kernel coverage, a writable --out), does its work through the library
+modules, and writes its files through report.py into a staging folder that
+replaces --out only when the command succeeded (report.OutputFolder). An
+estimate that failed or looks suspect is written beside --out as
+``--out.failed`` / ``--out.suspect``, never over a good result.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from pathlib import Path
@@ -14,19 +19,74 @@ import numpy as np
 
 from . import report
 
+EXIT_SUSPECT = 3
+
 
 def progress(msg: str) -> None:
     print(f"[{time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
 
 
-def _arc(problem, duration_h=None):
-    from . import ephemeris
+def _input_error(msg: str):
+    from .cli import InputError
 
-    et0 = ephemeris.et_from_utc(problem.arc.start_utc)
-    et1 = ephemeris.et_from_utc(problem.arc.end_utc)
-    if duration_h is not None:
-        et1 = min(et1, et0 + duration_h * 3600.0)
+    return InputError(msg)
+
+
+def _check_args(args, problem=None) -> None:
+    """Arguments that can be checked without computing: one line naming the argument."""
+    hours = getattr(args, "hours", None)
+    if hours is not None:
+        if not (math.isfinite(hours) and hours > 0):
+            raise _input_error(f"--hours: must be a positive number of hours; got {hours}")
+        if problem is not None:
+            from . import ephemeris
+
+            arc_h = (ephemeris.et_from_utc(problem.arc.end_utc) - ephemeris.et_from_utc(problem.arc.start_utc)) / 3600
+            if hours > arc_h + 1e-9:
+                raise _input_error(f"--hours: {hours:g} h is longer than the arc ({arc_h:g} h, {problem.name})")
+    seed = getattr(args, "seed", None)
+    if seed is not None and seed < 0:
+        raise _input_error(f"--seed: must be 0 or more; got {seed}")
+
+
+def _check_coverage(problem, run=None) -> tuple[float, float]:
+    from . import ephemeris, scenario
+
+    et0, et1 = scenario.arc_bounds(problem, run)
+    ephemeris.check_coverage(problem, et0, et1)
     return et0, et1
+
+
+def _manifest(args, config, seeds, t0, extra=None) -> dict:
+    return report.manifest(sys.argv if sys.argv and sys.argv[0].endswith("slinav-opt") else ["slinav-opt", args.command],
+                           config, seeds, time.perf_counter() - t0, extra)
+
+
+def _run_config(run, problem) -> dict:
+    return {"run": run.model_dump(mode="json"), "problem": problem.model_dump(mode="json")}
+
+
+# ------------------------------------------------------------------- env --
+def _args_env(p):
+    p.add_argument("problem", help="problem file, e.g. problems/orex_orbit_a.yaml")
+    p.add_argument("--out", default="out/env", help="output folder (default: out/env)")
+
+
+def _cmd_env(args) -> int:
+    from . import ephemeris
+    from .config import load_problem
+
+    t0 = time.perf_counter()
+    problem = load_problem(args.problem)
+    et0, et1 = _check_coverage(problem)
+    with report.OutputFolder(args.out) as out:
+        eph = ephemeris.build_arc_ephemeris(problem, et0, et1)
+        summary = ephemeris.geometry_summary(problem, eph)
+        report.write_json(out.path / "summary.json", summary)
+        report.write_json(out.path / "manifest.json", _manifest(args, {"problem": problem.model_dump(mode="json")}, [], t0))
+    print(report.format_env_table(summary))
+    print(f"wrote {out.target}/summary.json")
+    return 0
 
 
 # ---------------------------------------------------------------- models --
@@ -37,27 +97,27 @@ def _args_models(p):
 
 
 def _cmd_models(args) -> int:
-    from . import metrics, truth
+    from . import metrics, scenario
     from .config import load_problem
 
+    t0 = time.perf_counter()
     problem = load_problem(args.problem)
-    et0, et1 = _arc(problem, args.hours)
-    tr = truth.simulate(problem, et0, et1, progress=progress)
-    progress(f"truth done in {tr.stats['propagation_s']:.1f} s; evaluating the filter models along it")
-    table = metrics.acceleration_table(problem, tr)
-    out = Path(args.out)
-    report.write_json(out / "summary.json", table["summary"])
-    report.plot_accelerations(out / "accelerations.png", table, tr)
-    report.plot_ng_mismodel(out / "ng_mismodel.png", table, tr)
+    _check_args(args, problem)
+    from .config import Run
+
+    run = Run(problem=str(args.problem), arc_duration_h=args.hours)
+    et0, et1 = _check_coverage(problem, run)
+    with report.OutputFolder(args.out) as out:
+        tr = scenario.simulated_world(problem, et0, et1, progress)
+        progress("evaluating the filter models along the truth")
+        table = metrics.acceleration_table(problem, tr)
+        report.write_json(out.path / "summary.json", table["summary"])
+        report.plot_accelerations(out.path / "accelerations.png", table, tr)
+        report.plot_ng_mismodel(out.path / "ng_mismodel.png", table, tr)
+        report.write_json(out.path / "manifest.json", _manifest(args, {"problem": problem.model_dump(mode="json")}, [], t0))
     print(report.format_acceleration_table(table["summary"]))
-    print(f"wrote {out}/summary.json, accelerations.png, ng_mismodel.png")
+    print(f"wrote {out.target}/summary.json, accelerations.png, ng_mismodel.png")
     return 0
-
-
-COMMANDS = {
-    "models": ("evaluate every acceleration along the truth; figures of magnitudes and non-gravitational mismodelling",
-               _args_models, _cmd_models),
-}
 
 
 # -------------------------------------------------------------- simulate --
@@ -69,24 +129,25 @@ def _args_simulate(p):
     p.add_argument("--out", default="out/simulate", help="output folder")
 
 
-def _load_problem_and_run(problem_path, run_path, seed=None, hours=None):
+def _load_problem_and_run(args, problem_path, run_path):
     from .config import Run, load_problem, load_run
 
     if run_path:
         run, problem = load_run(run_path)
         if problem_path and load_problem(problem_path).name != problem.name:
-            from .cli import InputError
-
-            raise InputError(f"{run_path} names problem {problem.name}, not {problem_path}")
+            raise _input_error(f"{run_path} names problem {problem.name}, not {problem_path}")
     else:
         problem = load_problem(problem_path)
         run = Run(problem=str(problem_path))
+    _check_args(args, problem)
     update = {}
-    if seed is not None:
-        update["seed"] = seed
-    if hours is not None:
-        update["arc_duration_h"] = hours
-    return (run.model_copy(update=update) if update else run), problem
+    if getattr(args, "seed", None) is not None:
+        update["seed"] = args.seed
+    if getattr(args, "hours", None) is not None:
+        update["arc_duration_h"] = args.hours
+    run = run.model_copy(update=update) if update else run
+    _check_coverage(problem, run)
+    return run, problem
 
 
 def write_scenario_files(out: Path, sc) -> None:
@@ -106,29 +167,28 @@ def write_scenario_files(out: Path, sc) -> None:
 def _cmd_simulate(args) -> int:
     from . import ephemeris, scenario
 
-    run, problem = _load_problem_and_run(args.problem, args.run, args.seed, args.hours)
-    sc = scenario.build(problem, run, progress)
-    out = Path(args.out)
-    write_scenario_files(out, sc)
-    summary = {
-        "problem": problem.name, "seed": run.seed, "dsn": run.dsn, "counts": sc.used.counts(),
-        "passes": [{"number": p.number, "station": p.station, "start_utc": ephemeris.utc_from_et(p.start_s, 0),
-                    "end_utc": ephemeris.utc_from_et(p.end_s, 0)} for p in sc.used.passes],
-        "accelerometer_sigma_mps2": sc.used.dv_sigma_mps,
-        "accelerometer_asd_mps2_per_rthz": None if sc.used.dv_sigma_mps is None else sc.used.dv_sigma_mps * problem.accelerometer.sample_s ** 0.5,
-    }
-    report.write_json(out / "summary.json", summary)
+    t0 = time.perf_counter()
+    run, problem = _load_problem_and_run(args, args.problem, args.run)
+    with report.OutputFolder(args.out) as out:
+        sc = scenario.build(problem, run, progress)
+        write_scenario_files(out.path, sc)
+        summary = {
+            "problem": problem.name, "seed": run.seed, "dsn": run.dsn, "counts": sc.used.counts(),
+            "passes": [{"number": p.number, "station": p.station, "start_utc": ephemeris.utc_from_et(p.start_s, 0),
+                        "end_utc": ephemeris.utc_from_et(p.end_s, 0)} for p in sc.used.passes],
+            "accelerometer_sigma_mps2": sc.used.dv_sigma_mps,
+            "accelerometer_asd_mps2_per_rthz": None if sc.used.dv_sigma_mps is None
+            else sc.used.dv_sigma_mps * problem.accelerometer.sample_s ** 0.5,
+        }
+        report.write_json(out.path / "summary.json", summary)
+        report.write_json(out.path / "manifest.json", _manifest(args, _run_config(run, problem), [run.seed], t0))
     c = summary["counts"]
     print(f"{problem.name}: {len(summary['passes'])} passes, range {sum(c['range'].values())}, "
           f"Doppler {sum(c['doppler'].values())}, delta-V {c['accelerometer']}")
     for p in summary["passes"]:
         print(f"  pass {p['number']}: {p['station']} {p['start_utc']} .. {p['end_utc']}")
-    print(f"wrote {out}/observations.tdm, truth.bsp, truth.bc, truth.tsc, measurements.png, summary.json")
+    print(f"wrote {out.target}/observations.tdm, truth.bsp, truth.bc, truth.tsc, measurements.png, summary.json")
     return 0
-
-
-COMMANDS["simulate"] = ("simulate DSN range/Doppler and accelerometer delta-V along the truth; TDM + truth kernels",
-                        _args_simulate, _cmd_simulate)
 
 
 # ------------------------------------------------------------------- run --
@@ -139,58 +199,81 @@ def _args_run(p):
     p.add_argument("--seed", type=int, default=None, help="Monte Carlo profile seed (overrides the config's)")
 
 
-def _prepare(args):
-    """Run config (with --seed/--hours applied), its scenario and its OD problem."""
-    from . import runner
+def _timed_prepare(run, problem, timings):
+    from . import odproblem, scenario
 
-    run, problem = _load_problem_and_run(None, args.config, args.seed, args.hours)
-    sc, prob = runner.prepare(problem, run, progress)
-    return run, problem, sc, prob
+    t = time.perf_counter()
+    sc = scenario.build(problem, run, progress)
+    timings["scenario_s"] = time.perf_counter() - t
+    t = time.perf_counter()
+    prob = odproblem.build(sc, progress)
+    timings["od_problem_s"] = time.perf_counter() - t
+    return sc, prob
 
 
 def _cmd_run(args) -> int:
     from .runner import solve, summarize
 
-    run, problem, sc, prob = _prepare(args)
-    est = solve(prob, run, run.estimator, progress)
-    out = Path(args.out)
-    summary, score = summarize(est, sc)
-    summary.update({"problem": problem.name, "config": str(args.config), "seed": run.seed, "dsn": run.dsn,
-                    "measurements": list(run.measurements), "counts": sc.used.counts()})
-    write_scenario_files(out, sc)
-    report.write_npz(out / "estimate.npz", et_s=est.et_s, x=est.x, cov_x=est.cov_x, w_sc_mps2=est.w_sc_mps2,
-                     err_rtn_m=score["err_rtn_m"], sigma_rtn_m=score["sigma_rtn_m"])
-    report.plot_residuals(out / "residuals.png", est, sc.et_start_s)
-    report.plot_errors_rtn(out / "errors_rtn.png", [(est.estimator, est, score)], sc)
-    report.write_json(out / "summary.json", summary)
+    t0 = time.perf_counter()
+    run, problem = _load_problem_and_run(args, None, args.config)
+    stages = {}
+    with report.OutputFolder(args.out) as out:
+        sc, prob = _timed_prepare(run, problem, stages)
+        est = solve(prob, run, run.estimator, progress)
+        stages["estimate_s"] = est.solve_time_s
+        summary, score = summarize(est, sc)
+        summary.update({"problem": problem.name, "config": str(args.config), "seed": run.seed, "dsn": run.dsn,
+                        "measurements": list(run.measurements), "counts": sc.used.counts(),
+                        "dropped_outside_arc": sc.dropped})
+        if summary["status"] != "ok":
+            out.divert(f".{summary['status']}")
+        t = time.perf_counter()
+        write_scenario_files(out.path, sc)
+        edited = {k: r["edited"] for k, r in est.residuals.items()}
+        report.write_npz(out.path / "estimate.npz", et_s=est.et_s, x=est.x, cov_x=est.cov_x, w_sc_mps2=est.w_sc_mps2,
+                         err_rtn_m=score["err_rtn_m"], sigma_rtn_m=score["sigma_rtn_m"],
+                         **{f"edited_{k}": v for k, v in edited.items()})
+        report.plot_residuals(out.path / "residuals.png", est, sc.et_start_s)
+        report.plot_errors_rtn(out.path / "errors_rtn.png", [(est.estimator, est, score)], sc)
+        stages["write_s"] = time.perf_counter() - t
+        stages["total_s"] = time.perf_counter() - t0
+        summary["stage_timings_s"] = stages
+        report.write_json(out.path / "summary.json", summary)
+        report.write_json(out.path / "manifest.json", _manifest(args, _run_config(run, problem), [run.seed], t0))
     print(report.format_run_summary(summary))
-    print(f"wrote {out}/summary.json, estimate.npz, residuals.png, errors_rtn.png, observations.tdm, truth kernels")
-    return 0 if est.converged else 1
-
-
-COMMANDS["run"] = ("simulate observations and estimate the arc with the configured estimator", _args_run, _cmd_run)
+    print(f"wrote {out.target}/summary.json, estimate.npz, residuals.png, errors_rtn.png, observations.tdm, truth kernels")
+    if summary["status"] != "ok":
+        print(f"slinav-opt: {summary['status']}: {summary['reason']}; results for diagnosis in {out.target}",
+              file=sys.stderr)
+        return EXIT_SUSPECT
+    return 0
 
 
 # --------------------------------------------------------------- compare --
 def _cmd_compare(args) -> int:
     from .runner import solve, summarize
 
-    run, problem, sc, prob = _prepare(args)
-    results, rows = {}, []
-    for name in ("batch", "ckf", "ckf+smoother"):
-        est = solve(prob, run, name, progress)
-        summary, score = summarize(est, sc)
-        results[name] = summary
-        rows.append((name, est, score))
-    out = Path(args.out)
-    report.write_json(out / "summary.json", {**results, "problem": problem.name, "seed": run.seed, "dsn": run.dsn})
-    report.write_text(out / "compare.md", report.format_compare(results))
-    report.plot_errors_rtn(out / "errors_rtn.png", rows, sc)
+    t0 = time.perf_counter()
+    run, problem = _load_problem_and_run(args, None, args.config)
+    with report.OutputFolder(args.out) as out:
+        sc, prob = _timed_prepare(run, problem, {})
+        results, rows = {}, []
+        for name in ("batch", "ckf", "ckf+smoother"):
+            est = solve(prob, run, name, progress)
+            summary, score = summarize(est, sc)
+            results[name] = summary
+            rows.append((name, est, score))
+        bad = {k: r for k, r in results.items() if r["status"] != "ok"}
+        if bad:
+            out.divert(".suspect")
+        report.write_json(out.path / "summary.json", {**results, "problem": problem.name, "seed": run.seed, "dsn": run.dsn})
+        report.write_text(out.path / "compare.md", report.format_compare(results))
+        report.plot_errors_rtn(out.path / "errors_rtn.png", rows, sc)
+        report.write_json(out.path / "manifest.json", _manifest(args, _run_config(run, problem), [run.seed], t0))
     print(report.format_compare(results))
-    return 0 if all(r["converged"] for r in results.values()) else 1
-
-
-COMMANDS["compare"] = ("batch, CKF and CKF+smoother on identical observations: table and overlay plot", _args_run, _cmd_compare)
+    for k, r in bad.items():
+        print(f"slinav-opt: {k}: {r['status']}: {r['reason']}; results for diagnosis in {out.target}", file=sys.stderr)
+    return EXIT_SUSPECT if bad else 0
 
 
 # ----------------------------------------------------------------- study --
@@ -205,24 +288,44 @@ def _args_study(p):
     p.add_argument("--retry-failed", action="store_true", help="run again the runs recorded as failed")
 
 
-def _cmd_study(args) -> int:
-    import math
+def _study_folder(out: Path) -> None:
+    """A study folder holds a study's files only: refuse one that another command wrote."""
+    import json
 
+    man = out / "manifest.json"
+    if man.is_file():
+        try:
+            cmd = json.loads(man.read_text()).get("command", [])
+        except (OSError, ValueError):
+            cmd = []
+        if "study" not in cmd:
+            raise _input_error(f"--out {out}: holds the output of another command ({' '.join(cmd[:3])}); "
+                               "give a new folder for the study")
+    elif out.is_dir() and any(out.iterdir()) and not (out / "runs").is_dir():
+        raise _input_error(f"--out {out}: not empty and not a study folder; give a new folder for the study")
+
+
+def _cmd_study(args) -> int:
     from . import study
-    from .cli import InputError
 
     if args.workers is not None and args.workers < 1:
-        raise InputError(f"--workers: must be at least 1; got {args.workers}")
+        raise _input_error(f"--workers: must be at least 1; got {args.workers}")
     if args.workers is not None and args.scheduler:
-        raise InputError("--workers and --scheduler: give one or the other")
+        raise _input_error("--workers and --scheduler: give one or the other")
     if args.profiles is not None and args.profiles < 1:
-        raise InputError(f"--profiles: must be at least 1; got {args.profiles}")
-    if args.hours is not None and not (math.isfinite(args.hours) and args.hours > 0):
-        raise InputError(f"--hours: must be a positive number of hours; got {args.hours}")
+        raise _input_error(f"--profiles: must be at least 1; got {args.profiles}")
+    _check_args(args)
     t0 = time.perf_counter()
     st, specs = study.expand(args.study, args.profiles, args.hours)
+    for problem in {s.problem.name: s.problem for s in specs}.values():
+        _check_coverage(problem, next(s.run for s in specs if s.problem is problem))
     out = Path(args.out)
+    _study_folder(out)
     runs_dir = out / "runs"
+    try:
+        runs_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _input_error(f"--out {out}: cannot write there ({exc.strerror})") from None
     done = study.load_records(runs_dir, specs, args.retry_failed)
     cache_dir = str(Path(args.cache).resolve()) if args.cache else None
     records = study.execute(specs, lambda rec, ser: report.write_run_record(runs_dir, rec, ser), done,
@@ -235,12 +338,38 @@ def _cmd_study(args) -> int:
     report.write_csv(out / "cells.csv", cells)
     report.write_json(out / "summary.json", summary)
     report.write_study_extras(out, st, specs, records, cells)
+    report.write_json(out / "manifest.json", _manifest(args, {"study": st.model_dump(mode="json")},
+                                                       sorted({s.labels["seed"] for s in specs}), t0))
     print(report.format_cells(cells))
-    print(f"{summary['finished']} runs ({summary['failed']} failed) in {summary['cells']} cells; wrote {out}/runs.csv, cells.csv, summary.json")
+    print(f"{summary['finished']} runs ({summary['failed']} failed or suspect) in {summary['cells']} cells; "
+          f"wrote {out}/runs.csv, cells.csv, summary.json")
     for f in summary["failures"][:10]:
-        print(f"  failed: {f['labels']}: {f['reason']}", file=sys.stderr)
-    return 0 if summary["failed"] == 0 else 3
+        print(f"  not ok: {f['labels']}: {f['reason']}", file=sys.stderr)
+    return 0 if summary["failed"] == 0 else EXIT_SUSPECT
 
 
-COMMANDS["study"] = ("run a study file: cells x variants x Monte Carlo profiles, resumable, in-process or on Dask",
-                     _args_study, _cmd_study)
+EXAMPLES = {
+    "env": ("slinav-opt env problems/orex_orbit_a.yaml --out out/env_a", "summary.json, manifest.json"),
+    "models": ("slinav-opt models problems/orex_orbit_a.yaml --hours 24 --out out/models_a",
+               "accelerations.png, ng_mismodel.png, summary.json, manifest.json"),
+    "simulate": ("slinav-opt simulate problems/orex_orbit_a.yaml --run configs/orbit_a_batch.yaml --seed 3 --out out/sim",
+                 "observations.tdm, truth.bsp/.bc/.tsc, measurements.png, summary.json, manifest.json"),
+    "run": ("slinav-opt run configs/orbit_a_batch.yaml --out out/orbit_a_batch",
+            "estimate.npz, residuals.png, errors_rtn.png, summary.json, manifest.json, observations.tdm, truth kernels"),
+    "compare": ("slinav-opt compare configs/orbit_a_batch.yaml --out out/compare_a",
+                "compare.md, errors_rtn.png, summary.json, manifest.json"),
+    "study": ("slinav-opt study configs/table6.yaml --out results/table6 --profiles 1 --hours 24",
+              "runs.csv, cells.csv, summary.json, manifest.json, runs/ (one record per run; resumable)"),
+}
+
+COMMANDS = {
+    "env": ("arc geometry: distances, Sun-Earth-probe angle, station visibility", _args_env, _cmd_env),
+    "models": ("evaluate every acceleration along the truth; figures of magnitudes and non-gravitational mismodelling",
+               _args_models, _cmd_models),
+    "simulate": ("simulate DSN range/Doppler and accelerometer delta-V along the truth; TDM + truth kernels",
+                 _args_simulate, _cmd_simulate),
+    "run": ("simulate observations and estimate the arc with the configured estimator", _args_run, _cmd_run),
+    "compare": ("batch, CKF and CKF+smoother on identical observations: table and overlay plot", _args_run, _cmd_compare),
+    "study": ("run a study file: cells x variants x Monte Carlo profiles, resumable, in-process or on Dask",
+              _args_study, _cmd_study),
+}

@@ -241,6 +241,12 @@ class Problem(_Frozen):
         names = [s.name for s in self.stations]
         if len(set(names)) != len(names):
             raise ValueError("station names must be unique")
+        if self.orbit.radius_m <= max(self.bennu.radii_m):
+            raise ValueError(f"orbit.radius_m {self.orbit.radius_m:g} m is inside Bennu's bounding ellipsoid "
+                             f"(largest radius {max(self.bennu.radii_m):g} m)")
+        if self.filter.gm_relative_offset <= -1:
+            raise ValueError(f"filter.gm_relative_offset {self.filter.gm_relative_offset:g} makes the filter's Gm "
+                             "zero or negative (it must exceed -1)")
         return self
 
     def resolve(self, relative: str) -> Path:
@@ -333,11 +339,19 @@ class Run(_Frozen):
 
 
 # ---------------------------------------------------------------- loading --
+_ISO_UTC = __import__("re").compile(r"^\d{4}-\d{2}-\d{2}T\d{2}:\d{2}(:\d{2}(\.\d{1,9})?)?Z?$")
+
+
 def check_utc(text: str):
-    """The datetime of an ISO UTC string, or None if it is not one."""
+    """The datetime of an ISO UTC string (2019-02-08T00:00:00, optional fraction and Z), or None.
+
+    A time-zone offset or any other form is refused: the tool's epochs are UTC.
+    """
+    if not isinstance(text, str) or not _ISO_UTC.match(text):
+        return None
     try:
-        return datetime.fromisoformat(text.rstrip("Z"))
-    except (TypeError, ValueError):
+        return datetime.fromisoformat(text.rstrip("Z")[:26])
+    except ValueError:
         return None
 
 
@@ -495,9 +509,13 @@ def load_problem(path: str | Path, overrides: dict | None = None) -> Problem:
 
 
 def _check_problem(problem: Problem, path: Path) -> Problem:
-    for key, value in (("arc.start_utc", problem.arc.start_utc), ("arc.end_utc", problem.arc.end_utc)):
+    dates = [("arc.start_utc", problem.arc.start_utc), ("arc.end_utc", problem.arc.end_utc)]
+    if problem.bennu.ephemeris.osculating is not None:
+        dates.append(("bennu.ephemeris.osculating.epoch_utc", problem.bennu.ephemeris.osculating.epoch_utc))
+    for key, value in dates:
         if not check_utc(value):
-            raise ConfigError(f"{path}: {key}: expected an ISO UTC time like 2019-02-08T00:00:00; got {value!r}")
+            raise ConfigError(f"{path}: {key}: expected an ISO UTC time like 2019-02-08T00:00:00 (no time zone); "
+                              f"got {value!r}")
     if check_utc(problem.arc.end_utc) <= check_utc(problem.arc.start_utc):
         raise ConfigError(f"{path}: arc.end_utc: must be after arc.start_utc")
     if not problem.resolve(problem.bennu.gravity_file).is_file():

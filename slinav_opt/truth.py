@@ -169,8 +169,9 @@ def _record_accelerations(grav, body, mdl, et, r, sun, dcm, gm) -> dict[str, np.
 SCLK_TEMPLATE = """KPL/SCLK
 
 Spacecraft clock for NAIF id {sc} written by slinav_opt: one tick of the
-second field is 1/65536 s and the clock reads TDB seconds past J2000, so
-that a CK written with it can be read without the mission's real SCLK.
+second field is 1/65536 s and the clock reads TDB seconds past J2000 plus
+5e9 s (it starts in 1841 and runs to 2158), so that a CK written with it can
+be read without the mission's real SCLK.
 
 \\begindata
 SCLK_KERNEL_ID            = ( @2000-01-01/00:00 )
@@ -182,7 +183,7 @@ SCLK01_OFFSETS_{n}         = ( 0 0 )
 SCLK01_OUTPUT_DELIM_{n}    = ( 1 )
 SCLK_PARTITION_START_{n}   = ( 0.0 )
 SCLK_PARTITION_END_{n}     = ( 6.5536E+14 )
-SCLK01_COEFFICIENTS_{n}    = ( 0.0 0.0 1.0 )
+SCLK01_COEFFICIENTS_{n}    = ( 0.0 -5.0E9 1.0 )
 \\begintext
 """
 
