@@ -37,7 +37,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from . import chain, odproblem
+from . import chain, interrupt, odproblem
 from .estimate import Estimate, param_report, postfit_residuals
 
 
@@ -137,6 +137,7 @@ def _solve(prob: odproblem.ODProblem, settings, progress=None, edit_sigma=None) 
     for rnd in range(outer):
         t = time.perf_counter()
         sol = solver(x0=z0, p=np.sqrt(weights), lbg=0.0, ubg=0.0)
+        interrupt.check()  # IPOPT does not return to Python while it iterates
         ipopt_s += time.perf_counter() - t
         st = solver.stats()
         iters += st["iter_count"]
@@ -218,6 +219,7 @@ def _gauss_newton(prob, x, w, p, max_iter, say):
     lin = odproblem.linearize(prob, x, w, p)
     phi, cost = _merit(prob, lin)
     for it in range(1, max_iter + 1):
+        interrupt.check()
         step = chain.run(lin, prob, smooth=True).mean
         dx, dw = step[:, :6], step[:-1, 6:9]
         dp = np.zeros(len(odproblem.PARAMS))

@@ -14,7 +14,7 @@ import argparse
 import signal
 import sys
 
-from . import __version__
+from . import __version__, interrupt
 from .config import ConfigError
 
 EXIT_CODES = """exit status:
@@ -30,26 +30,22 @@ class InputError(ValueError):
     """Bad user input detected outside the config loader (one-line message)."""
 
 
-class Interrupted(BaseException):
-    """SIGINT or SIGTERM arrived: stop now, keep nothing half-done."""
-
-    def __init__(self, signum: int):
-        super().__init__(signum)
-        self.signum = signum
-
-
-_RECEIVED: list[int] = []
-
-
 def _on_signal(signum, frame):
-    _RECEIVED.append(signum)
-    raise Interrupted(signum)
+    interrupt.request(signum)
+    raise interrupt.Interrupted(signum)
+
+
+class _Parser(argparse.ArgumentParser):
+    """Usage errors as one line on stderr and exit 2, like every other bad input."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
     from .commands import COMMANDS, EXAMPLES
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="slinav-opt",
         description="Orbit determination with onboard accelerometers: batch and Kalman estimators at Bennu.",
         epilog="example:\n  slinav-opt run configs/orbit_a_batch.yaml --out out/orbit_a_batch\n\n" + EXIT_CODES,
@@ -57,7 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"slinav-opt {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the full traceback of a failure")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, (help_text, add_args, run) in COMMANDS.items():
         example, outputs = EXAMPLES[name]
         p = sub.add_parser(name, help=help_text, description=help_text,
@@ -86,19 +82,21 @@ def main(argv=None) -> int:
     from .tdm import TdmError
     from .truth import TruthError
 
-    _RECEIVED.clear()
+    interrupt.clear()
     previous = {s: signal.signal(s, _on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        interrupt.check()  # a request whose exception was swallowed on the way
+        return code
     except (ConfigError, InputError, EphemerisError, TdmError, DataError, OutputError) as exc:
         if args.debug:
             raise
         print(f"slinav-opt: error: {exc}", file=sys.stderr)
         return 2
-    except Interrupted as exc:
+    except interrupt.Interrupted as exc:
         return _interrupted(exc.signum)
     except KeyboardInterrupt:
-        return _interrupted(_RECEIVED[-1] if _RECEIVED else signal.SIGINT)
+        return _interrupted(interrupt.requested() or signal.SIGINT)
     except TruthError as exc:
         if args.debug:
             raise
@@ -107,8 +105,8 @@ def main(argv=None) -> int:
     except BrokenPipeError:
         return 0
     except Exception as exc:  # noqa: BLE001 - the one place that turns a bug into a clear line
-        if _RECEIVED:  # a signal raised inside a native callback surfaces as another exception
-            return _interrupted(_RECEIVED[-1])
+        if interrupt.requested():  # a signal raised inside a native callback surfaces as another exception
+            return _interrupted(interrupt.requested())
         if args.debug:
             raise
         print(f"slinav-opt: internal error: {type(exc).__name__}: {exc} (run again with --debug for the traceback)",

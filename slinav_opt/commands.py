@@ -147,7 +147,14 @@ def _load_problem_and_run(args, problem_path, run_path):
         update["arc_duration_h"] = args.hours
     run = run.model_copy(update=update) if update else run
     _check_coverage(problem, run)
+    report.check_out(args.out)
     return run, problem
+
+
+def _prechecked(problem, run):
+    from . import scenario
+
+    return scenario.precheck(problem, run)
 
 
 def write_scenario_files(out: Path, sc) -> None:
@@ -169,8 +176,9 @@ def _cmd_simulate(args) -> int:
 
     t0 = time.perf_counter()
     run, problem = _load_problem_and_run(args, args.problem, args.run)
+    checked = _prechecked(problem, run)
     with report.OutputFolder(args.out) as out:
-        sc = scenario.build(problem, run, progress)
+        sc = scenario.build(problem, run, progress, checked=checked)
         write_scenario_files(out.path, sc)
         summary = {
             "problem": problem.name, "seed": run.seed, "dsn": run.dsn, "counts": sc.used.counts(),
@@ -199,11 +207,11 @@ def _args_run(p):
     p.add_argument("--seed", type=int, default=None, help="Monte Carlo profile seed (overrides the config's)")
 
 
-def _timed_prepare(run, problem, timings):
+def _timed_prepare(run, problem, timings, checked):
     from . import odproblem, scenario
 
     t = time.perf_counter()
-    sc = scenario.build(problem, run, progress)
+    sc = scenario.build(problem, run, progress, checked=checked)
     timings["scenario_s"] = time.perf_counter() - t
     t = time.perf_counter()
     prob = odproblem.build(sc, progress)
@@ -216,9 +224,10 @@ def _cmd_run(args) -> int:
 
     t0 = time.perf_counter()
     run, problem = _load_problem_and_run(args, None, args.config)
+    checked = _prechecked(problem, run)
     stages = {}
     with report.OutputFolder(args.out) as out:
-        sc, prob = _timed_prepare(run, problem, stages)
+        sc, prob = _timed_prepare(run, problem, stages, checked)
         est = solve(prob, run, run.estimator, progress)
         stages["estimate_s"] = est.solve_time_s
         summary, score = summarize(est, sc)
@@ -255,8 +264,9 @@ def _cmd_compare(args) -> int:
 
     t0 = time.perf_counter()
     run, problem = _load_problem_and_run(args, None, args.config)
+    checked = _prechecked(problem, run)
     with report.OutputFolder(args.out) as out:
-        sc, prob = _timed_prepare(run, problem, {})
+        sc, prob = _timed_prepare(run, problem, {}, checked)
         results, rows = {}, []
         for name in ("batch", "ckf", "ckf+smoother"):
             est = solve(prob, run, name, progress)

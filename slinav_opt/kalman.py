@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from . import chain, odproblem
+from . import chain, interrupt, odproblem
 from .estimate import Estimate, param_report, postfit_residuals
 
 
@@ -27,6 +27,7 @@ def estimate(prob: odproblem.ODProblem, smoother: bool = True, edit_sigma=None, 
     timings = {"linearize_s": 0.0, "filter_s": 0.0, "smoother_s": 0.0}
     passes = 0
     while True:
+        interrupt.check()
         passes += 1
         t = time.perf_counter()
         lin = odproblem.linearize(prob, x_lin, w_lin, p_lin)

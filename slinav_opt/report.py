@@ -112,6 +112,13 @@ class OutputFolder:
             shutil.rmtree(self.stage, ignore_errors=True)
 
 
+def check_out(out) -> None:
+    """OutputError now, before any work, if a staging folder cannot be made beside out."""
+    folder = OutputFolder(out)
+    folder.__enter__()
+    folder._cleanup()
+
+
 def manifest(command_line: list[str], config: dict | None, seeds, wall_s: float, extra: dict | None = None) -> dict:
     """What a result folder was made from: enough to make it again."""
     import platform

@@ -62,22 +62,58 @@ class DataError(ValueError):
     """The observations cannot support the run as configured (one-line message; bad input)."""
 
 
-def build(problem, run, progress=None, truth_world: truth.Truth | None = None) -> Scenario:
-    """Simulate (or reuse) the truth and the observations of one Monte Carlo profile (run.seed).
+def precheck(problem, run):
+    """Everything about the observations that can be checked before any truth is propagated.
 
-    Observations read from a TDM are read (and checked) before any truth is
-    propagated; points outside the arc are dropped and counted.
+    A TDM is read, trimmed to the arc and returned as (observations, dropped
+    counts); for simulated data the planned passes are checked. Either way a
+    measurement type the run lists but the data lack is a DataError.
     """
-    say = progress or (lambda msg: None)
     et0, et1 = arc_bounds(problem, run)
-    read = None
+    eph = ephemeris.build_arc_ephemeris(problem, et0, et1)
     if run.observations_tdm is not None:
         from . import tdm
 
-        say(f"reading observations from {run.observations_tdm}")
         trk = problem.tracking
         read = tdm.read_tdm(run.resolve(run.observations_tdm), [s.name for s in problem.stations], trk.range_sigma_m,
                             trk.doppler_sigma_mps, run.accelerometer_sigma_mps2)
+        obs, dropped = _inside_arc(read, eph, et0, et1)
+        _check_types(run, obs.select(run.measurements, _dropped_passes(problem, run)), et0, et1)
+        return obs, dropped
+    if run.truth_kernels is None:
+        passes = _planned_passes(problem, eph, AttitudeSchedule.from_config(problem.attitude, et0, et1))
+        kept = [p for p in passes if p.number not in _dropped_passes(problem, run)]
+        if not kept and ({"range", "doppler"} & set(run.measurements)):
+            _check_types(run, tracking.Observations(np.zeros(0, int), np.zeros(0, object), np.zeros(0), np.zeros(0),
+                                                    np.zeros(0), np.zeros(0, int), np.zeros(1), np.zeros((1, 3)), None),
+                         et0, et1)
+    return None
+
+
+def _dropped_passes(problem, run):
+    return problem.tracking.reduced_drop_passes if run.dsn == "reduced" else ()
+
+
+def _check_types(run, used, et0, et1):
+    counts = used.counts()
+    for m in run.measurements:
+        n = counts[m] if m == "accelerometer" else sum(counts[m].values())
+        if n == 0:
+            where = run.observations_tdm or "the simulated schedule"
+            raise DataError(f"the run lists {m} measurements but {where} has none inside the arc "
+                            f"({ephemeris.utc_from_et(et0, 0)} .. {ephemeris.utc_from_et(et1, 0)}, {run.dsn} DSN)")
+
+
+def build(problem, run, progress=None, truth_world: truth.Truth | None = None, checked=None) -> Scenario:
+    """Simulate (or reuse) the truth and the observations of one Monte Carlo profile (run.seed).
+
+    checked: what precheck() returned, if it was called (it is called here otherwise), so that
+    observations are read and checked before any truth is propagated.
+    """
+    say = progress or (lambda msg: None)
+    et0, et1 = arc_bounds(problem, run)
+    if checked is None:
+        checked = precheck(problem, run)
     if truth_world is None:
         if run.truth_kernels is not None:
             k = run.truth_kernels
@@ -89,8 +125,9 @@ def build(problem, run, progress=None, truth_world: truth.Truth | None = None) -
             truth_world = simulated_world(problem, et0, et1, say)
     eph = truth_world.eph
     dropped = {}
-    if read is not None:
-        obs, dropped = _inside_arc(read, eph, et0, et1)
+    if run.observations_tdm is not None:
+        obs, dropped = checked
+        say(f"read {len(obs.kind)} DSN points and {len(obs.dv_et_s)} accelerometer samples from {run.observations_tdm}")
         if any(dropped.values()):
             say("dropped observations outside the arc: " + ", ".join(f"{k} {v}" for k, v in dropped.items() if v))
     else:
@@ -98,15 +135,8 @@ def build(problem, run, progress=None, truth_world: truth.Truth | None = None) -
         passes = _planned_passes(problem, eph, sched)
         say(f"simulating {len(passes)} DSN passes and the accelerometer (seed {run.seed})")
         obs = tracking.simulate(problem, run, eph, truth_world, passes, run.seed, ephemeris.utc_second_grid)
-    drop = problem.tracking.reduced_drop_passes if run.dsn == "reduced" else ()
-    used = obs.select(run.measurements, drop)
-    counts = used.counts()
-    for m in run.measurements:
-        n = counts[m] if m == "accelerometer" else sum(counts[m].values())
-        if n == 0:
-            where = run.observations_tdm or "the simulated schedule"
-            raise DataError(f"the run lists {m} measurements but {where} has none inside the arc "
-                            f"({ephemeris.utc_from_et(et0, 0)} .. {ephemeris.utc_from_et(et1, 0)}, {run.dsn} DSN)")
+    used = obs.select(run.measurements, _dropped_passes(problem, run))
+    _check_types(run, used, et0, et1)
     return Scenario(problem, run, et0, et1, eph, truth_world, obs, used, dropped)
 
 

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__, cache, config
+from . import __version__, cache, config, interrupt
 
 RUN_COLUMNS = ("status", "converged", "rms_r_m", "rms_t_m", "rms_n_m", "nees_mean", "within_3sigma_fraction",
                "solve_time_s")
@@ -226,6 +226,7 @@ def execute(specs: list[RunSpec], store, done: dict[str, dict], workers: int | N
             records[rec["run_id"]] = rec
             failed += rec["status"] != "ok"
         progress.update(len(results), failed)
+        interrupt.check()
 
     try:
         parallel = scheduler is not None or ((workers or os.cpu_count() or 1) > 1 and n_todo > 1)

@@ -19,7 +19,7 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicHermiteSpline
 from scipy.spatial.transform import Rotation
 
-from . import dynamics, ephemeris, models
+from . import dynamics, ephemeris, interrupt, models
 from .attitude import AttitudeSchedule
 from .constants import NAIF_BENNU, NAIF_SUN
 
@@ -119,6 +119,7 @@ def _rhs_factory(grav, body, eph, mdl, schedule, gm):
         return dcm[0].T @ total_sc, sun[0]
 
     def rhs(t, y):
+        interrupt.check()
         r = y[:3]
         a_ng, sun = ng_eme(t, r)
         a_gm, a_sh, a_sun = grav(r, body.w_rad(t), sun, gm)
