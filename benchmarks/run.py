@@ -1,19 +1,28 @@
-"""Benchmarks: prints the figures of the performance acceptance criteria.
+"""Benchmarks: the performance figures, measured side by side in one run.
 
-    python benchmarks/run.py            # truth, batch split, CKF/smoother, scaling 1-8 days
-    python benchmarks/run.py --quick    # 1 and 2 days only
+    python benchmarks/run.py                 # everything (about 5 minutes on 2 cores)
+    python benchmarks/run.py --json FILE     # ... and write the figures to FILE
+    python benchmarks/run.py --quick         # skip the cold main job and the 8-day scaling point
+    python benchmarks/run.py --long          # add 16- and 30-day memory points (long)
 
-Times are wall-clock on this machine; ratios are from one run, so they hold
-even when the machine is noisy. Peak resident memory is that of this process.
+Orbit A, the shipped run file (DSN + 1e-9 accelerometer, Gm and SRP scale
+estimated). Times are wall-clock on this machine; compare figures from one
+run (ratios), the machine is noisy. Peak resident memory is this process's.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import resource
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -21,13 +30,15 @@ sys.path.insert(0, str(ROOT))
 from slinav_opt import batch, ephemeris, kalman, odproblem, scenario, truth  # noqa: E402
 from slinav_opt.config import load_run  # noqa: E402
 
+T = time.perf_counter
+
 
 def rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def extended_problem(problem, days: float):
-    """The same problem with the arc stretched to `days` (for the scaling study)."""
+def stretched(problem, days: float):
+    """The same problem with the arc stretched to `days`."""
     from datetime import datetime, timedelta
 
     start = datetime.fromisoformat(problem.arc.start_utc)
@@ -35,43 +46,159 @@ def extended_problem(problem, days: float):
     return problem.model_copy(update={"arc": problem.arc.model_copy(update={"end_utc": end})})
 
 
-def one(problem, run, label):
-    t = time.perf_counter()
+def main_job_cold() -> float:
+    """The README's main job end to end, from an empty truth and compiled-code cache."""
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "SLINAV_CACHE": str(Path(tmp) / "cache")}
+        t = T()
+        subprocess.run([sys.executable, "-m", "slinav_opt.cli", "run", str(ROOT / "configs" / "orbit_a_batch.yaml"),
+                        "--out", str(Path(tmp) / "out")], check=True, env=env, cwd=ROOT,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        return T() - t
+
+
+def scipy_least_squares(prob, x0_guess):
+    """What a user would otherwise write: scipy's trust-region-reflective least squares, single shooting.
+
+    Unknowns: the initial state, Gm and the SRP scale (no stochastic
+    accelerations); the same observations and filter models; the analytic
+    Jacobian from the variational equations (products of the RK4-step
+    Jacobians, the same linearization the estimators use).
+    """
+    from scipy.optimize import least_squares
+
+    n = prob.n_intervals
+    est = [0, 1]
+    sig_p = prob.param_sigma[est]
+    zero_w = np.zeros((n, 3))
+
+    def trajectory(z):
+        p = np.zeros(5)
+        p[est] = z[6:] * sig_p
+        x = np.empty((n + 1, 6))
+        x[0] = prob.x0_prior + z[:6] * prob.sigma0
+        acc = prob.step_full().mapaccum("acc", n)
+        x[1:] = np.asarray(acc(x[0], zero_w.T, prob.env.T, p)).T
+        return x, p
+
+    def resid_jac(z):
+        x, p = trajectory(z)
+        lin = odproblem.linearize(prob, x, zero_w, p)
+        phi = np.empty((n + 1, 6, 8))  # d x_k / d z
+        phi[0] = 0.0
+        phi[0][:, :6] = np.diag(prob.sigma0)
+        cp = lin.C[:, :, est] * sig_p
+        for k in range(n):
+            phi[k + 1] = lin.A[k] @ phi[k]
+            phi[k + 1][:, 6:] += cp[k]
+        rs, js = [z[:6], z[6:]], [np.eye(8)[:6], np.eye(8)[6:]]
+        for index, res, Hx, Hw, Hp, sigma, active in lin.rows:
+            a = np.flatnonzero(active)
+            for c in range(res.shape[1]):
+                if Hx.any():
+                    j = np.einsum("mi,mij->mj", Hx[a, c, :], phi[index[a]])
+                else:
+                    j = np.zeros((len(a), 8))
+                j[:, 6:] += Hp[a, c][:, est] * sig_p
+                rs.append(-res[a, c] / sigma[a, c])  # residual = computed - observed
+                js.append(j / sigma[a, c][:, None])
+        return np.concatenate(rs), np.vstack(js)
+
+    cache = {}
+
+    def fun(z):
+        cache["rj"] = resid_jac(z)
+        cache["z"] = z.copy()
+        return cache["rj"][0]
+
+    def jac(z):
+        if "z" not in cache or not np.array_equal(cache["z"], z):
+            fun(z)
+        return cache["rj"][1]
+
+    t = T()
+    sol = least_squares(fun, x0_guess, jac=jac, method="trf", x_scale="jac", xtol=1e-10, ftol=1e-10)
+    return T() - t, sol, trajectory(sol.x)[0]
+
+
+def solve_arc(problem, run, label, with_ipopt=True):
+    out = {}
+    t = T()
     sc = scenario.build(problem, run)
-    t_truth = sc.truth.stats["propagation_s"]
-    t_scen = time.perf_counter() - t
-    t = time.perf_counter()
+    out["truth_s"] = sc.truth.stats.get("propagation_s", float("nan"))
+    out["simulate_s"] = T() - t
+    t = T()
     op = odproblem.build(sc)
-    t_od = time.perf_counter() - t
-    b = batch.estimate(op, run.batch)
-    t = time.perf_counter()
-    f = kalman.estimate(op, smoother=False)
-    t_ckf = time.perf_counter() - t
-    s = kalman.estimate(op, smoother=True)
-    t_sm = s.timings["smoother_s"]
+    out["od_problem_s"] = T() - t
+    b = batch.estimate(op, run.batch, edit_sigma=run.edit_sigma)
     tm = b.timings
-    print(f"{label}: {op.n_intervals} intervals | truth {t_truth:.1f} s (scenario {t_scen:.1f} s) | OD problem {t_od:.1f} s | "
-          f"batch build {tm['build_s']:.1f} s + IPOPT {tm['ipopt_s']:.1f} s ({b.iterations} it) + covariance "
-          f"{tm['covariance_s']:.2f} s = {tm['total_s']:.1f} s | CKF {t_ckf:.2f} s, smoother pass +{t_sm:.2f} s "
-          f"| batch/CKF time ratio {tm['total_s'] / t_ckf:.1f} | peak RSS {rss_mb():.0f} MB", flush=True)
-    return tm["total_s"], t_ckf, op.n_intervals, tm["ipopt_s"] / b.iterations
+    out.update(batch_build_s=tm["build_s"], batch_solve_s=tm["solve_s"], batch_covariance_s=tm["covariance_s"],
+               batch_total_s=tm["total_s"], batch_iterations=b.iterations, intervals=op.n_intervals)
+    if with_ipopt:
+        i = batch.estimate(op, run.batch.model_copy(update={"solver": "ipopt"}), edit_sigma=run.edit_sigma)
+        out["batch_ipopt_total_s"] = i.timings["total_s"]
+        out["batch_ipopt_iterations"] = i.iterations
+        out["solver_max_position_diff_m"] = float(np.abs(b.x[:, :3] - i.x[:, :3]).max())
+        out["solver_max_param_diff_sigma"] = max(
+            abs(b.params[k]["value"] - i.params[k]["value"]) / i.params[k]["sigma"]
+            for k in b.params if b.params[k]["mode"] == "estimated")
+    t = T()
+    kalman.estimate(op, smoother=False, edit_sigma=run.edit_sigma)
+    out["ckf_s"] = T() - t
+    t = T()
+    kalman.estimate(op, smoother=False, edit_sigma=run.edit_sigma, extended=True)
+    out["ckf_extended_s"] = T() - t
+    t = T()
+    s = kalman.estimate(op, smoother=True, edit_sigma=run.edit_sigma, extended=True)
+    out["ckf_smoother_s"] = T() - t
+    out["smoother_s"] = s.timings["smoother_s"]
+    out["peak_rss_mb"] = rss_mb()
+    print(f"{label}: {op.n_intervals} intervals | " + ", ".join(
+        f"{k} {v:.3g}" for k, v in out.items() if isinstance(v, float)), flush=True)
+    return out, sc, op, b
 
 
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--quick", action="store_true", help="skip the cold main job and the 8-day point")
+    ap.add_argument("--long", action="store_true", help="add 16- and 30-day memory points")
+    ap.add_argument("--json", default=None, help="write the figures to this file")
     args = ap.parse_args()
     run, problem = load_run(ROOT / "configs" / "orbit_a_batch.yaml")
-    run = run.model_copy(update={"batch": run.batch.model_copy(update={"estimate": ()})})
-    rows = []
-    for days in ((1, 2) if args.quick else (1, 2, 4, 8)):
-        prob = extended_problem(problem, days)
-        rows.append((days, *one(prob, run, f"Orbit A {days} d")))
-    base = rows[0]
-    print("scaling (batch total time per interval, relative to 1 day):",
-          ", ".join(f"{d} d: {t / n / (base[1] / base[3]):.2f}" for d, t, _, n, _ in rows))
-    print("IPOPT time per interval and iteration, relative to 1 day:",
-          ", ".join(f"{d} d: {ip / n / (base[4] / base[3]):.2f}" for d, _, _, n, ip in rows))
+    fig = {}
+    if not args.quick:
+        fig["main_job_s"] = main_job_cold()
+        print(f"main job (cold caches, subprocess): {fig['main_job_s']:.1f} s", flush=True)
+    main, sc, op, b = solve_arc(problem, run, "Orbit A 4 d")
+    fig.update(main)
+    t_ls, sol, x_ls = scipy_least_squares(op, np.zeros(8))
+    fig["scipy_ls_s"] = t_ls
+    r_true = sc.truth.position(op.et_nodes_s)
+    rms = lambda x: float(np.sqrt(np.mean(np.sum((x[:, :3] - r_true) ** 2, axis=1))))  # noqa: E731
+    fig["scipy_ls_rms_position_m"] = rms(x_ls)
+    fig["batch_rms_position_m"] = rms(b.x)
+    print(f"scipy least_squares (single shooting, x0 + Gm + SRP scale): {t_ls:.2f} s, {sol.nfev} evaluations, "
+          f"RMS |r| {fig['scipy_ls_rms_position_m']:.2f} m vs batch {fig['batch_rms_position_m']:.2f} m", flush=True)
+    scaling = {}
+    for days in ((1, 2, 4) if args.quick else (1, 2, 4, 8)) + ((16, 30) if args.long else ()):
+        if days == 4:
+            scaling[4] = main
+            continue
+        scaling[days], *_ = solve_arc(stretched(problem, days), run, f"Orbit A {days} d", with_ipopt=False)
+    per = {d: s["batch_total_s"] / s["intervals"] for d, s in scaling.items()}
+    last = max(d for d in per if d <= 8)
+    fig["per_interval_ratio"] = per[last] / per[1]
+    fig["per_interval_ratio_days"] = [1, last]
+    fig["scaling"] = {str(d): {k: s[k] for k in ("intervals", "batch_total_s", "batch_iterations", "peak_rss_mb")}
+                      for d, s in scaling.items()}
+    fig["batch_vs_ipopt_ratio"] = fig["batch_total_s"] / fig["batch_ipopt_total_s"]
+    fig["batch_vs_scipy_ratio"] = fig["batch_total_s"] / fig["scipy_ls_s"]
+    print("batch time per interval relative to 1 day: " + ", ".join(f"{d} d {per[d] / per[1]:.2f}" for d in sorted(per)))
+    print(f"batch (default) / IPOPT + MUMPS = {fig['batch_vs_ipopt_ratio']:.2f}; batch / scipy least_squares = "
+          f"{fig['batch_vs_scipy_ratio']:.2f}; node positions differ by {fig['solver_max_position_diff_m']:.2e} m")
+    if args.json:
+        Path(args.json).write_text(json.dumps(fig, indent=2) + "\n")
+        print(f"wrote {args.json}")
     return 0
 
 

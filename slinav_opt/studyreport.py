@@ -126,6 +126,7 @@ def table6(out, study, specs, records, cells) -> dict:
     lines += [f"| {v} | {e} | {what} | {where} | {ours} | {'yes' if ok else '**no**'} |" for v, e, what, where, ours, ok in checks]
     held = sum(ok for *_, ok in checks)
     lines += ["", f"{held} of {len(checks)} checks hold.", ""]
+    lines += _budget_section(Path(out) / "budget" / "budget.csv")
     extra = {"table6.md": "\n".join(lines) + "\n", "checks.csv": [
         {"variant": v, "estimator": e, "conclusion": what, "where": where, "ours": ours, "holds": ok}
         for v, e, what, where, ours, ok in checks]}
@@ -134,6 +135,39 @@ def table6(out, study, specs, records, cells) -> dict:
         if fig is not None:
             extra[f"figure8_{p}.png"] = fig
     return extra
+
+
+def _budget_section(path: Path) -> list[str]:
+    """What the error budget (configs/table6_budget.yaml, written to out/budget) says, if it has been run."""
+    import csv
+
+    if not path.is_file():
+        return ["## Error budget", "", "Not run yet: `slinav-opt study configs/table6_budget.yaml --out results/table6/budget`,",
+                "then this study again (its runs are stored; only the report is rewritten).", ""]
+    rows = list(csv.DictReader(path.open()))
+    lines = ["## Error budget: which truth refinements make our numbers", "",
+             "From `budget/budget.csv` (the study's filter, CKF, full DSN, 10 profiles): each truth refinement made",
+             "equal to the filter's model, one at a time. Share = sqrt(baseline^2 - without^2), the part of the RMS",
+             "the item explains if the error sources add in quadrature; `all_equal` removes every one at once.", "",
+             "| orbit | accel | baseline R / T / N [m] | largest shares R | T | N |", "|---|---|---|---|---|---|"]
+    keys = list(dict.fromkeys((r.get("orbit", ""), r.get("accelerometer_sigma_mps2", "")) for r in rows))
+    for key in keys:
+        sel = [r for r in rows if (r.get("orbit", ""), r.get("accelerometer_sigma_mps2", "")) == key and r["item"] != "all_equal"]
+        if not sel:
+            continue
+        b = sel[0]
+        base = " / ".join(f"{float(b[f'baseline_rms_{a}_m']):.2f}" for a in "rtn")
+        tops = []
+        for a in "rtn":
+            ranked = sorted(sel, key=lambda r: -float(r[f"quadrature_{a}_m"]))[:2]
+            tops.append(", ".join(f"{r['item']} {float(r[f'quadrature_{a}_m']):.2f}" for r in ranked
+                                  if float(r[f"quadrature_{a}_m"]) > 0) or "none")
+        lines.append(f"| {key[0]} | {key[1] or 'none'} | {base} | {' | '.join(tops)} |")
+    lines += ["", "Read with the paper: its Table 6 comes from a truth whose refinements are described only in words",
+              "(16x16 field, self-shadowing, ray bounces, a better HGA, thermal re-radiation). The items above that carry",
+              "most of our RMS are the ones whose size in the paper's truth decides how close our cells can come to its",
+              "numbers; the items that contribute nothing here cannot explain a difference.", ""]
+    return lines
 
 
 def _figure8(out: Path, specs, records, problem_name, variants, estimators):
