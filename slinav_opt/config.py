@@ -170,6 +170,13 @@ class Tracking(_Frozen):
     score_from_pass: Annotated[int, Field(ge=1)] = Field(
         1, description="RMS errors are counted from the start of this pass (study: 3rd for Orbit A, 2nd for Orbit B)"
     )
+    light_time: Literal["newtonian", "relativistic"] = Field(
+        "relativistic", description="relativistic: Shapiro delays and the station clock's time scale (Moyer 2003), "
+                                    "as deep-space navigation computes light time; the same in truth and estimators")
+    shapiro_bodies: tuple[Literal["sun", "earth", "jupiter"], ...] = Field(
+        ("sun", "earth", "jupiter"), description="bodies whose Shapiro delay relativistic light time includes")
+    station_time_scale: bool = Field(True, description="relativistic light time: the round trip in station (atomic) "
+                                                       "time, TDB - TAI differenced between transmission and reception")
 
 
 class Accelerometer(_Frozen):
@@ -562,6 +569,8 @@ class Study(_Frozen):
     axes: dict[str, tuple[object, ...] | dict[str, dict[str, object]]] = {}
     variants: dict[str, dict[str, object]] = {}
     hours: Annotated[float, Field(gt=0)] | None = Field(None, description="limit every run to the first HOURS of its arc")
+    notes: str = Field("", description="markdown the report prints under 'Reading the numbers': the authors' reading "
+                                        "of the results, kept with the study so that the report stays regenerated")
     report: Literal["none", "table6", "budget", "estimators"] = Field(
         "none", description="extra tables and figures: table6 (our cells beside the paper's Table 6), "
                             "budget (each variant against the one named baseline), estimators (side by side per cell)"

@@ -245,6 +245,7 @@ class ArcEphemeris:
     earth: Sampled  # about the solar-system barycentre
     bennu: Sampled  # about the solar-system barycentre
     stations: dict[str, StationTrack] = field(default_factory=dict)
+    jupiter: Sampled | None = None  # Jupiter's system barycentre about the solar-system barycentre
 
     def sun_from_bennu(self, et_s):
         return self.sun.pos(et_s) - self.bennu.pos(et_s)
@@ -259,6 +260,13 @@ class ArcEphemeris:
 
     def station_ssb(self, name: str, et_s):
         return self.earth.pos(et_s) + self.stations[name].state.pos(et_s)
+
+    def body_ssb_rel(self, name: str, x_s):
+        """Position of the Sun, the Earth or Jupiter (system barycentre) about the SSB at offsets from t_ref."""
+        sampled = {"sun": self.sun, "earth": self.earth, "jupiter": self.jupiter}[name]
+        if sampled is None:
+            raise EphemerisError(f"{name} is not sampled in this arc ephemeris")
+        return sampled.pos_rel(x_s)
 
     def station_ssb_rel(self, name: str, x_s):
         return self.earth.pos_rel(x_s) + self.stations[name].state.pos_rel(x_s)
@@ -287,7 +295,8 @@ def build_arc_ephemeris(problem, et_start_s: float, et_end_s: float) -> ArcEphem
     else:
         helio = bennu_builtin_heliocentric(eph.osculating, et, eph.perturbing_bodies)
     bennu = Sampled(et, sun.pos_m + helio.pos_m, sun.vel_mps + helio.vel_mps)
-    return ArcEphemeris(et_start_s, et_end_s, sun, earth, bennu, station_tracks(problem.stations, et))
+    jupiter = _spice_states(5, et, NAIF_SSB)
+    return ArcEphemeris(et_start_s, et_end_s, sun, earth, bennu, station_tracks(problem.stations, et), jupiter)
 
 
 def visibility_windows(eph: ArcEphemeris, name: str, et_s: np.ndarray, mask_rad: float) -> list[tuple[float, float]]:

@@ -189,27 +189,29 @@ def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes)
     x_nodes = et_nodes - eph.t_ref
     spline = CubicHermiteSpline(x_nodes, x_ref[:, :3], x_ref[:, 3:], axis=0)
     h = et_nodes[1] - et_nodes[0]
+    model = tracking.light_time_model(scen.problem)
     blocks = []
     for kind, name in ((tracking.RANGE, "range"), (tracking.DOPPLER, "doppler")):
         rows_idx, rows_menv, rows_obs, rows_sig, rows_t = [], [], [], [], []
         for st in sorted(set(obs.station[obs.kind == kind])):
             sel = (obs.kind == kind) & (obs.station == st)
             t = obs.et_s[sel]
-            end = tracking.solve_light_time(eph, st, t, spline)
+            end = tracking.solve_light_time(eph, st, t, spline, model)
             if kind == tracking.RANGE:
                 k = np.clip(np.rint((end.x_bounce_s - x_nodes[0]) / h).astype(int), 0, len(et_nodes) - 1)
                 tau = end.x_bounce_s - x_nodes[k]
                 r_ref = spline(end.x_bounce_s)
                 menv = np.hstack([tau[:, None], end.d_down_m, end.d_up_m, r_ref])
-                offset = tracking.two_way_range_m(r_ref, end.d_down_m, end.d_up_m)
+                # the relativistic terms (Shapiro, station time scale) are held at the reference, like the geometry
+                offset = tracking.two_way_range_m(r_ref, end.d_down_m, end.d_up_m) + end.relativistic_m
             else:
-                start = tracking.solve_light_time(eph, st, t - obs.doppler_count_s, spline)
+                start = tracking.solve_light_time(eph, st, t - obs.doppler_count_s, spline, model)
                 centre = 0.5 * (end.x_bounce_s + start.x_bounce_s)
                 k = np.clip(np.rint((centre - x_nodes[0]) / h).astype(int), 0, len(et_nodes) - 1)
                 menv = np.hstack([(end.x_bounce_s - x_nodes[k])[:, None], end.d_down_m, end.d_up_m,
                                   (start.x_bounce_s - x_nodes[k])[:, None], end.d_down_m - start.d_down_m,
                                   end.d_up_m - start.d_up_m])
-                offset = np.zeros(len(k))
+                offset = (end.relativistic_m - start.relativistic_m) / obs.doppler_count_s
             grav_env = np.column_stack([body.w_rad(et_nodes[k]), eph.sun_from_bennu(et_nodes[k]), a_ng_nodes[k]])
             parts = [menv, grav_env] + ([np.full((len(k), 1), obs.doppler_count_s)] if kind == tracking.DOPPLER else [])
             rows_idx.append(k)

@@ -121,6 +121,8 @@ def table6(out, study, specs, records, cells) -> dict:
                                      f"{ch_o} | {ch_p} | {nees} | {w3} | {c['n_runs']} ({c['n_failed']}) |")
             lines.append("")
     checks = _checks(idx, variants, estimators, problems)
+    if study.notes.strip():
+        lines += ["## Reading the numbers", "", study.notes.strip(), ""]
     lines += ["## The study's conclusions, checked on our cells", "",
               "| variant | estimator | conclusion | where | ours | holds |", "|---|---|---|---|---|---|"]
     lines += [f"| {v} | {e} | {what} | {where} | {ours} | {'yes' if ok else '**no**'} |" for v, e, what, where, ours, ok in checks]

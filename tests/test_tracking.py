@@ -79,11 +79,13 @@ def test_noise_passes_chi_square(scen_a, problem_a):
         ideal = []
         for st in set(obs.station[sel]):
             m = sel & (obs.station == st)
-            end = tracking.solve_light_time(scen_a.eph, st, obs.et_s[m], scen_a.truth.position_rel_for(scen_a.eph))
+            model = tracking.light_time_model(problem_a)
+            end = tracking.solve_light_time(scen_a.eph, st, obs.et_s[m], scen_a.truth.position_rel_for(scen_a.eph), model)
             if kind == tracking.RANGE:
                 ideal.append((m, end.range_m))
             else:
-                start = tracking.solve_light_time(scen_a.eph, st, obs.et_s[m] - obs.doppler_count_s, scen_a.truth.position_rel_for(scen_a.eph))
+                start = tracking.solve_light_time(scen_a.eph, st, obs.et_s[m] - obs.doppler_count_s,
+                                                  scen_a.truth.position_rel_for(scen_a.eph), model)
                 ideal.append((m, (end.range_m - start.range_m) / obs.doppler_count_s))
         resid = np.concatenate([obs.value[m] - v for m, v in ideal])
         ok, ratio = _chi2_ok(resid, sigma)

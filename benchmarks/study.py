@@ -1,0 +1,53 @@
+"""Study throughput: per-run cost and the speed-up from 1 to 2 Dask workers, measured in one run.
+
+    python benchmarks/study.py [--json FILE]
+
+Runs the Orbit A cells of configs/table6.yaml (variant `study`: full and
+reduced DSN x four accelerometer grades x batch and CKF, profile 1: 16 runs
+of the 4-day arc) in-process and then on a 2-worker local Dask cluster, with
+the truth world already cached, and reports seconds per run and the ratio.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from slinav_opt import study  # noqa: E402
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--json", default=None)
+    args = ap.parse_args()
+    _, specs = study.expand(ROOT / "configs" / "table6.yaml", profiles=1)
+    specs = [s for s in specs if s.labels["orbit"] == "A" and s.labels["variant"] == "study"]
+    study.prepare_truth(specs[0], None)  # warm: the study's truth world is cached, as in any later study
+    fig = {"runs": len(specs)}
+    for workers in (1, 2):
+        with tempfile.TemporaryDirectory():
+            t = time.perf_counter()
+            recs = study.execute(specs, lambda rec, ser: None, {}, workers=workers)
+            wall = time.perf_counter() - t
+        assert all(r["status"] == "ok" for r in recs.values()), [r["reason"] for r in recs.values() if r["reason"]]
+        fig[f"wall_s_{workers}_workers"] = wall
+        fig[f"per_run_s_{workers}_workers"] = wall / len(specs)
+        print(f"{workers} worker(s): {len(specs)} runs in {wall:.1f} s = {wall / len(specs):.2f} s per run", flush=True)
+    fig["speedup_2_over_1"] = fig["wall_s_1_workers"] / fig["wall_s_2_workers"]
+    print(f"speed-up from 1 to 2 workers: {fig['speedup_2_over_1']:.2f}x")
+    print(f"Table 6 study (640 runs) at this rate on 2 workers: {640 * fig['per_run_s_2_workers'] / 60:.1f} min "
+          "(plus the two truth worlds, about 30 s each, in parallel)")
+    if args.json:
+        Path(args.json).write_text(json.dumps(fig, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
