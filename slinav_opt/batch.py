@@ -94,12 +94,13 @@ def estimate(prob: odproblem.ODProblem, settings, progress=None, edit_sigma: flo
     re-evaluated along each solution and the arc solved again, n times.
     """
     solve = _solve_gn if settings.solver == "gauss-newton" else _solve
-    saved = [(b.active, b.sigma_scale) for b in prob.blocks]
-    try:  # edits and robust weights belong to this solve: the problem is left as it came (a CKF may follow)
+    saved = [(b.active, b.sigma_scale, b.sigma) for b in prob.blocks], prob.sigma_w
+    try:  # edits, robust and estimated weights belong to this solve: the problem is left as it came (a CKF may follow)
         est = solve(prob, settings, progress, edit_sigma)
     finally:
-        for b, (active, scale) in zip(prob.blocks, saved):
-            b.active, b.sigma_scale = active, scale
+        for b, (active, scale, sigma) in zip(prob.blocks, saved[0]):
+            b.active, b.sigma_scale, b.sigma = active, scale, sigma
+        prob.sigma_w = saved[1]
     for _ in range(settings.refresh_inputs):
         if not est.converged or "scenario" not in prob.info:
             break
@@ -259,6 +260,11 @@ def _solve_gn(prob: odproblem.ODProblem, settings, progress=None, edit_sigma=Non
         x, w, p = lin.x, lin.w, lin.p
         if not ok or not _reweight_rows(prob, lin, settings, edit_sigma):
             break
+    factors = None
+    if ok and settings.weights == "estimate":
+        lin, k, ok, message, factors = _variance_components(prob, lin, settings, say)
+        iters += k
+        x, w, p = lin.x, lin.w, lin.p
     solve_s = time.perf_counter() - t
     t = time.perf_counter()
     res = chain.run(lin, prob, smooth=True, consider=prob.considered)
@@ -269,8 +275,67 @@ def _solve_gn(prob: odproblem.ODProblem, settings, progress=None, edit_sigma=Non
     timings = {"build_s": build_s, "solve_s": solve_s, "covariance_s": cov_s, "total_s": total,
                "gn_consistency_m": float(np.abs(res.mean[:, :3]).max())}
     est = list(prob.estimated)
-    return Estimate("batch", prob.et_nodes_s, x, cov[:, :6, :6], w, param_report(prob, p, cov[-1, 9:, 9:] if est else None),
-                    resid, ok, iters, total, timings, message)
+    out = Estimate("batch", prob.et_nodes_s, x, cov[:, :6, :6], w, param_report(prob, p, cov[-1, 9:, 9:] if est else None),
+                   resid, ok, iters, total, timings, message)
+    out.variance_factors = factors
+    return out
+
+
+def variance_components(prob, lin, res) -> dict:
+    """Helmert / Foerstner variance components at a solution: group -> (sum of squared whitened residuals, redundancy).
+
+    Groups: each measurement type and the stochastic-acceleration prior
+    ("process_noise", the pseudo-observations w = 0). The redundancy of a
+    row is 1 - h P h^T / sigma^2 with P the smoothed covariance of the chain
+    state the row sees (res.cov at its node), so the group's redundancies
+    sum to its share of the degrees of freedom.
+    """
+    est = list(prob.estimated)
+    out = {}
+    for blk, (index, resid, Hx, Hw, Hp, sigma, active) in zip(prob.blocks, lin.rows):
+        P = res.cov[index][active]
+        omega = red = 0.0
+        for c in range(resid.shape[1]):
+            h = np.concatenate([Hx[active, c], Hw[active, c]] + ([Hp[active, c][:, est]] if est else []), axis=1)
+            q = np.einsum("mi,mij,mj->m", h, P, h)
+            s2 = sigma[active, c] ** 2
+            omega += float(np.sum(resid[active, c] ** 2 / s2))
+            red += float(np.sum(1.0 - q / s2))
+        out[blk.name] = (omega, red)
+    q_w = res.cov[:-1, 6:9, 6:9].diagonal(axis1=1, axis2=2)
+    s2w = prob.sigma_w**2
+    out["process_noise"] = (float(np.sum(lin.w**2 / s2w)), float(np.sum(1.0 - q_w / s2w)))
+    return out
+
+
+def _variance_components(prob, lin, settings, say, max_rounds: int = 20, tol: float = 1e-3):
+    """Re-weight each group by its variance factor and re-solve until every factor is 1 to within tol.
+
+    The group's sigmas are scaled by the square root of the product of the
+    factors; the factor's standard deviation is f sqrt(2 / redundancy).
+    """
+    total = {b.name: 1.0 for b in prob.blocks}
+    total["process_noise"] = 1.0
+    iters, ok, message = 0, True, ""
+    for rnd in range(1, max_rounds + 1):
+        res = chain.run(lin, prob, smooth=True)
+        comp = variance_components(prob, lin, res)
+        f = {g: (om / red if red > 0 else 1.0) for g, (om, red) in comp.items()}
+        for blk in prob.blocks:
+            blk.sigma = blk.sigma * np.sqrt(f[blk.name])
+            total[blk.name] *= f[blk.name]
+        prob.sigma_w = prob.sigma_w * np.sqrt(f["process_noise"])
+        total["process_noise"] *= f["process_noise"]
+        say(f"variance components round {rnd}: " + ", ".join(f"{g} {v:.4g}" for g, v in total.items()))
+        if max(abs(v - 1.0) for v in f.values()) < tol:
+            break
+        lin, k, ok, message = _gauss_newton(prob, lin.x, lin.w, lin.p, settings.max_iter, say)
+        iters += k
+        if not ok:
+            break
+    factors = {g: {"factor": total[g], "sigma": total[g] * float(np.sqrt(2.0 / max(comp[g][1], 1e-12))),
+                   "redundancy": comp[g][1]} for g in total}
+    return lin, iters, ok, message or f"variance components converged in {rnd} rounds", factors
 
 
 def _reweight_rows(prob, lin, settings, edit_sigma) -> bool:

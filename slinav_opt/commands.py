@@ -244,13 +244,15 @@ def _cmd_run(args) -> int:
                          **{f"edited_{k}": v for k, v in edited.items()})
         report.plot_residuals(out.path / "residuals.png", est, sc.et_start_s)
         report.plot_errors_rtn(out.path / "errors_rtn.png", [(est.estimator, est, score)], sc)
+        report.write_estimate_products(out.path, est, f"{est.estimator} estimate of {problem.name}, seed {run.seed}")
         stages["write_s"] = time.perf_counter() - t
         stages["total_s"] = time.perf_counter() - t0
         summary["stage_timings_s"] = stages
         report.write_json(out.path / "summary.json", summary)
         report.write_json(out.path / "manifest.json", _manifest(args, _run_config(run, problem), [run.seed], t0))
     print(report.format_run_summary(summary))
-    print(f"wrote {out.target}/summary.json, estimate.npz, residuals.png, errors_rtn.png, observations.tdm, truth kernels")
+    print(f"wrote {out.target}/summary.json, estimate.npz, estimate.oem, estimate.bsp, residuals.png, errors_rtn.png, "
+          "observations.tdm, truth kernels")
     if summary["status"] != "ok":
         print(f"slinav-opt: {summary['status']}: {summary['reason']}; results for diagnosis in {out.target}",
               file=sys.stderr)
@@ -365,7 +367,8 @@ EXAMPLES = {
     "simulate": ("slinav-opt simulate problems/orex_orbit_a.yaml --run configs/orbit_a_batch.yaml --seed 3 --out out/sim",
                  "observations.tdm, truth.bsp/.bc/.tsc, measurements.png, summary.json, manifest.json"),
     "run": ("slinav-opt run configs/orbit_a_batch.yaml --out out/orbit_a_batch",
-            "estimate.npz, residuals.png, errors_rtn.png, summary.json, manifest.json, observations.tdm, truth kernels"),
+            "estimate.npz, estimate.oem (CCSDS OEM 2.0), estimate.bsp (SPK), residuals.png, errors_rtn.png, "
+            "summary.json, manifest.json, observations.tdm, truth kernels"),
     "compare": ("slinav-opt compare configs/orbit_a_batch.yaml --out out/compare_a",
                 "compare.md, errors_rtn.png, summary.json, manifest.json"),
     "study": ("slinav-opt study configs/table6.yaml --out results/table6 --profiles 1 --hours 24",

@@ -281,6 +281,10 @@ class BatchSettings(_Frozen):
         "gauss-newton", description="gauss-newton: line-searched Gauss-Newton whose step is the O(N) chain smoother "
                                     "(chain.py); ipopt: IPOPT + MUMPS on the multiple-shooting NLP (the reference)")
     hessian: Literal["gauss-newton", "exact"] = Field("gauss-newton", description="IPOPT only")
+    weights: Literal["fixed", "estimate"] = Field(
+        "fixed", description="estimate: variance component estimation (Helmert/Foerstner) of one variance factor per "
+                             "measurement type and for the stochastic-acceleration prior, iterated to convergence "
+                             "(Gauss-Newton solver)")
     max_iter: Annotated[int, Field(ge=1, le=1000)] = 50
     tol: PositiveFloat = 1e-8
     linear_solver: Literal["mumps", "ma27", "ma57", "ma97"] = "mumps"

@@ -24,6 +24,7 @@ class Estimate:
     timings: dict = field(default_factory=dict)
     message: str = ""
     nis: np.ndarray | None = None
+    variance_factors: dict | None = None  # group -> {"factor", "sigma", "redundancy"} (variance component estimation)
 
     def residual_rms_sigma(self) -> dict:
         """RMS of the whitened post-fit residuals per type, over the points the estimate used (edited excluded)."""

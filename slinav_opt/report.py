@@ -206,6 +206,18 @@ def write_run_record(runs_dir, record: dict, series: dict) -> None:
     write_json(runs_dir / f"{record['run_id']}.json", record)
 
 
+def write_estimate_products(folder, est, comment: str) -> None:
+    """estimate.oem (CCSDS OEM 2.0 with a covariance per node) and estimate.bsp (SPK type 13) of an estimate."""
+    import time as _time
+
+    from . import products
+
+    folder = Path(folder)
+    created = _time.strftime("%Y-%m-%dT%H:%M:%S", _time.gmtime())
+    write_text(folder / "estimate.oem", products.format_oem(est.et_s, est.x, est.cov_x, created, comment))
+    write_bytes(folder / "estimate.bsp", products.spk_bytes(est.et_s, est.x, comment))
+
+
 def save_figure(fig, path) -> Path:
     import matplotlib.pyplot as plt
 
@@ -322,6 +334,11 @@ def plot_residuals(path, est, et0):
         z = r["normalized"]
         for c in range(z.shape[1]):
             ax.plot(t[r["active"]], z[r["active"], c], ".", ms=1.5, label=None if z.shape[1] == 1 else "XYZ"[c])
+        ed = r.get("edited")
+        if ed is not None and ed.any():
+            zc = np.clip(z[ed, 0], -10, 10)  # edited points, clipped to the panel, in red
+            ax.plot(t[ed], zc, "x", color="tab:red", ms=3, label=f"edited ({int(ed.sum())})")
+            ax.legend(fontsize=7)
         ax.set_ylabel(f"{name}\n[sigma]")
         ax.grid(True, alpha=0.3)
         if z.shape[1] > 1:

@@ -48,6 +48,7 @@ def summarize(est, sc) -> tuple[dict, dict]:
         "solve_time_s": float(est.solve_time_s), "timings": est.timings, "message": est.message,
         "rms_rtn_m": s["rms_rtn_m"], "nees_mean": s["nees_mean"], "within_3sigma_fraction": s["within_3sigma_fraction"],
         "residual_rms_sigma": est.residual_rms_sigma(), "edited": est.edited_counts(), "params": est.params,
+        "variance_factors": est.variance_factors,
     }, s
 
 

@@ -52,7 +52,8 @@ def format_tdm(obs: Observations, creation_utc: str = "2026-01-01T00:00:00") -> 
         lines += ["META_START", "TIME_SYSTEM = UTC", f"PARTICIPANT_1 = {p.station}", f"PARTICIPANT_2 = {SPACECRAFT}",
                   "MODE = SEQUENTIAL", "PATH = 1,2,1", "TIMETAG_REF = RECEIVE",
                   f"INTEGRATION_INTERVAL = {obs.doppler_count_s:g}", "INTEGRATION_REF = END", "RANGE_MODE = CONSTANT",
-                  "RANGE_MODULUS = 0", "RANGE_UNITS = km", f"START_TIME = {_utc(p.start_s)}", f"STOP_TIME = {_utc(p.end_s)}",
+                  "RANGE_MODULUS = 0", "RANGE_UNITS = km", f"START_TIME = {_utc(obs.et_s[sel].min())}",
+                  f"STOP_TIME = {_utc(obs.et_s[sel].max())}",
                   "META_STOP", "DATA_START"]
         for k, t, v in zip(obs.kind[sel], obs.et_s[sel], obs.value[sel]):
             lines.append(f"{'RANGE' if k == RANGE else 'DOPPLER_INTEGRATED'} = {_utc(t)} {_km(v)}")

@@ -8,7 +8,14 @@ from slinav_opt import batch, chain, kalman, odproblem
 from slinav_opt.config import BatchSettings
 
 
-def linear_problem(n=40, seed=0, h=10.0):
+def linear_problem(n=40, seed=0, h=10.0, noise_scale=None, blocks=("range", "accelerometer")):
+    """A linear-Gaussian OD chain with its truth.
+
+    noise_scale: {type: k} draws that type's noise at k x its configured sigma.
+    blocks: range (two random linear combinations of the state at even nodes),
+    doppler (two more at odd nodes), accelerometer (w measured every 3rd interval).
+    """
+    scale = {"range": 1.0, "doppler": 1.0, "accelerometer": 1.0, **(noise_scale or {})}
     rng = np.random.default_rng(seed)
     x, w, env, gm, k = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("env", 1), ca.SX.sym("gm"), ca.SX.sym("k")
     om2 = 1e-6
@@ -33,18 +40,25 @@ def linear_problem(n=40, seed=0, h=10.0):
     idx = np.repeat(np.arange(0, n + 1, 2), 2)
     rows = rng.normal(size=(len(idx), 6))
     sig = np.full((len(idx), 1), 0.5)
-    obs = np.einsum("ij,ij->i", rows, x_true[idx])[:, None] + sig * rng.standard_normal((len(idx), 1))
+    obs = np.einsum("ij,ij->i", rows, x_true[idx])[:, None] + scale["range"] * sig * rng.standard_normal((len(idx), 1))
     blk = odproblem.MeasBlock("range", "node", idx, rows, obs, sig, idx * h, hnode)
+    idx_d = np.repeat(np.arange(1, n + 1, 2), 2)
+    rows_d = rng.normal(size=(len(idx_d), 6))
+    sig_d = np.full((len(idx_d), 1), 0.3)
+    obs_d = (np.einsum("ij,ij->i", rows_d, x_true[idx_d])[:, None]
+             + scale["doppler"] * sig_d * rng.standard_normal((len(idx_d), 1)))
+    blk_d = odproblem.MeasBlock("doppler", "node", idx_d, rows_d, obs_d, sig_d, idx_d * h, hnode)
     # interval measurements of the stochastic acceleration (an accelerometer)
     me4 = ca.SX.sym("me", 4)
     hacc = ca.Function("h_acc", [xs, ws_, ps, me4], [ws_ * me4[3]])
     kk = np.arange(0, n, 3)
     sig_a = np.full((len(kk), 3), 5e-3)
-    obs_a = ws[kk] * h + sig_a * rng.standard_normal((len(kk), 3))
+    obs_a = ws[kk] * h + scale["accelerometer"] * sig_a * rng.standard_normal((len(kk), 3))
     blk2 = odproblem.MeasBlock("accelerometer", "interval", kk, np.column_stack([np.zeros((len(kk), 3)), np.full(len(kk), h)]),
                                obs_a, sig_a, kk * h, hacc)
+    chosen = [b_ for b_ in (blk, blk_d, blk2) if b_.name in blocks]
     prob = odproblem.ODProblem(np.arange(n + 1) * h, h, step, np.zeros((n, 1)), np.array(x_ref), x0_prior, sigma0, sigma_w,
-                               1.0, np.ones(5), (), (), [blk, blk2])
+                               1.0, np.ones(5), (), (), chosen)
     return prob, x_true
 
 

@@ -398,3 +398,21 @@ def test_fuzzed_tdm_gives_clean_error_or_observations(tmp_path, tdm_lines, edits
         return
     assert len(obs.kind) == len(obs.et_s) == len(obs.value) and np.all(np.isfinite(obs.value))
     assert obs.dv_sc_mps.shape == (len(obs.dv_et_s), 3)
+
+
+def test_tdm_segment_times_are_the_first_and_last_data_epochs(tdm_text):
+    segments, meta, tags = [], {}, []
+    for line in tdm_text.splitlines():
+        if line == "META_START":
+            meta, tags = {}, []
+        elif "=" in line and line.split("=")[0].strip() in ("START_TIME", "STOP_TIME", "PARTICIPANT_1"):
+            k, v = (x.strip() for x in line.split("=", 1))
+            meta[k] = v
+        elif line.startswith(("RANGE =", "DOPPLER_INTEGRATED =")):
+            tags.append(line.split("=", 1)[1].split()[0])
+        elif line == "DATA_STOP" and "START_TIME" in meta:
+            segments.append((meta["START_TIME"], meta["STOP_TIME"], min(tags), max(tags)))
+    assert segments
+    for start, stop, first, last in segments:
+        assert (start, stop) == (first, last)
+        assert start.endswith(".000000")  # the data are on whole UTC seconds, and so are the segment bounds

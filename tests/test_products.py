@@ -1,0 +1,86 @@
+"""The estimate's OEM (read back by an independent KVN reader written here) and SPK (read back by SPICE)."""
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import spiceypy as sp
+
+from slinav_opt import ephemeris, report
+
+
+def _estimate(n=121, step=60.0):
+    ephemeris.load_kernels()
+    et = sp.str2et("2019-02-08T00:00:00") + step * np.arange(n)
+    w = 2 * math.pi / (61 * 3600.0)
+    ang = w * (et - et[0])
+    r = 1500.0 * np.column_stack([np.cos(ang), np.sin(ang) * 0.6, np.sin(ang) * 0.8])
+    v = 1500.0 * w * np.column_stack([-np.sin(ang), np.cos(ang) * 0.6, np.cos(ang) * 0.8])
+    rng = np.random.default_rng(3)
+    a = rng.normal(size=(n, 6, 6)) * np.array([1.0, 1.0, 1.0, 1e-4, 1e-4, 1e-4])[None, :, None]
+    cov = a @ np.transpose(a, (0, 2, 1)) + 1e-12 * np.eye(6)
+    return SimpleNamespace(et_s=et, x=np.hstack([r, v]), cov_x=cov)
+
+
+def _read_oem(text):
+    """A minimal CCSDS OEM 2.0 KVN reader: metadata, states, covariance blocks."""
+    meta, states, covs = {}, [], []
+    section, rows, epoch = "header", [], None
+    for raw in text.splitlines():
+        line = raw.strip()
+        if not line or line.startswith("COMMENT"):
+            continue
+        if line in ("META_START", "META_STOP", "COVARIANCE_START", "COVARIANCE_STOP"):
+            section = {"META_START": "meta", "META_STOP": "data", "COVARIANCE_START": "cov", "COVARIANCE_STOP": "end"}[line]
+            continue
+        if section == "meta":
+            k, v = (x.strip() for x in line.split("=", 1))
+            meta[k] = v
+        elif section == "data":
+            parts = line.split()
+            states.append((parts[0], [float(p) for p in parts[1:]]))
+        elif section == "cov":
+            if line.startswith("EPOCH"):
+                epoch, rows = line.split("=", 1)[1].strip(), []
+            elif line.startswith("COV_REF_FRAME"):
+                continue
+            else:
+                rows.append([float(p) for p in line.split()])
+                if len(rows) == 6:
+                    m = np.zeros((6, 6))
+                    for i, row in enumerate(rows):
+                        m[i, : i + 1] = row
+                    covs.append((epoch, m + np.tril(m, -1).T))
+    return meta, states, covs
+
+
+def test_oem_round_trip_through_an_independent_reader(tmp_path):
+    est = _estimate()
+    report.write_estimate_products(tmp_path, est, "test estimate")
+    meta, states, covs = _read_oem((tmp_path / "estimate.oem").read_text())
+    assert meta["CENTER_NAME"] == "BENNU" and meta["REF_FRAME"] == "EME2000" and meta["TIME_SYSTEM"] == "TDB"
+    assert len(states) == len(est.et_s) == len(covs)
+    et = np.array([sp.str2et(f"{t} TDB") for t, _ in states])
+    np.testing.assert_allclose(et, est.et_s, atol=2e-6)
+    x = np.array([s for _, s in states]) * 1e3
+    np.testing.assert_allclose(x, est.x, rtol=1e-14, atol=1e-12)
+    cov = np.array([c for _, c in covs]) * 1e6
+    np.testing.assert_allclose(cov, est.cov_x, rtol=1e-14, atol=1e-30)
+    assert [e for e, _ in covs] == [t for t, _ in states]
+
+
+def test_spk_of_the_estimate_is_read_back_by_spice(tmp_path):
+    est = _estimate()
+    report.write_estimate_products(tmp_path, est, "test estimate")
+    sp.furnsh(str(tmp_path / "estimate.bsp"))
+    try:
+        back = np.array([sp.spkgeo(-64, float(t), "J2000", 2101955)[0] for t in est.et_s]) * 1e3
+        mid = 0.5 * (est.et_s[:-1] + est.et_s[1:])
+        between = np.array([sp.spkgeo(-64, float(t), "J2000", 2101955)[0][:3] for t in mid]) * 1e3
+    finally:
+        sp.unload(str(tmp_path / "estimate.bsp"))
+    assert np.abs(back - est.x).max() < 1e-6  # at the nodes: the states themselves
+    w = 2 * math.pi / (61 * 3600.0)
+    ang = w * (mid - est.et_s[0])
+    exact = 1500.0 * np.column_stack([np.cos(ang), np.sin(ang) * 0.6, np.sin(ang) * 0.8])
+    assert np.abs(between - exact).max() < 1e-3  # between them: Hermite interpolation of a smooth orbit
