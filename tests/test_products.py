@@ -60,7 +60,7 @@ def test_oem_round_trip_through_an_independent_reader(tmp_path):
     meta, states, covs = _read_oem((tmp_path / "estimate.oem").read_text())
     assert meta["CENTER_NAME"] == "BENNU" and meta["REF_FRAME"] == "EME2000" and meta["TIME_SYSTEM"] == "TDB"
     assert len(states) == len(est.et_s) == len(covs)
-    et = np.array([sp.str2et(f"{t} TDB") for t, _ in states])
+    et = np.array([sp.str2et(t.replace("T", " ") + " TDB") for t, _ in states])
     np.testing.assert_allclose(et, est.et_s, atol=2e-6)
     x = np.array([s for _, s in states]) * 1e3
     np.testing.assert_allclose(x, est.x, rtol=1e-14, atol=1e-12)
