@@ -223,7 +223,10 @@ def test_run_reads_observations_from_a_tdm(scen_a, problem_a, truth_a_14h, tmp_p
     sc = scenario.build(problem_a, run, truth_world=truth_a_14h)
     assert np.array_equal(sc.used.value, scen_a.used.value) and np.array_equal(sc.used.dv_sc_mps, scen_a.used.dv_sc_mps)
     assert [p.station for p in sc.used.passes] == [p.station for p in scen_a.used.passes]
-    assert all(abs(a.start_s - b.start_s) < 1e-6 for a, b in zip(sc.used.passes, scen_a.used.passes))
+    # a TDM segment spans its data: the pass read back starts at its first and ends at its last data epoch
+    for a, b in zip(sc.used.passes, scen_a.used.passes):
+        data = scen_a.observations.et_s[scen_a.observations.pass_number == b.number]
+        assert abs(a.start_s - data.min()) < 1e-6 and abs(a.end_s - data.max()) < 1e-6
 
 
 def test_run_takes_the_truth_from_kernels(scen_a, problem_a, truth_a_14h, tmp_path):
