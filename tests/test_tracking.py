@@ -237,3 +237,19 @@ def test_run_takes_the_truth_from_kernels(scen_a, problem_a, truth_a_14h, tmp_pa
     assert sc.truth.schedule is None  # attitude from the CK
     rng = scen_a.observations.kind == tracking.RANGE
     assert np.abs(sc.observations.value[rng] - scen_a.observations.value[rng]).max() < 1e-4
+
+
+def test_truth_kernels_recipe_with_the_mission_frames_kernel(scen_a, problem_a, truth_a_14h, tmp_path):
+    """The docs/real_data.md recipe: truth from SPK + CK + SCLK with NAIF's OSIRIS-REx frames kernel loaded."""
+    from conftest import shared_kernel
+
+    frames = shared_kernel("orx_v14.tf")
+    truth.write_kernels(truth_a_14h, tmp_path / "t.bsp", tmp_path / "t.bc", tmp_path / "t.tsc")
+    prob = problem_a.model_copy(update={"kernels": (str(frames),)})
+    run = Run(problem=str(PROBLEM_A), seed=5, arc_duration_h=14.0,
+              truth_kernels={"spk": str(tmp_path / "t.bsp"), "ck": str(tmp_path / "t.bc"), "sclk": str(tmp_path / "t.tsc")})
+    sc = scenario.build(prob, run)
+    assert sp.namfrm("ORX_SPACECRAFT") == -64000  # the mission's frame names are known
+    t = truth_a_14h.et_s[::97]
+    np.testing.assert_allclose(sc.truth.position(t), truth_a_14h.position(t), atol=1e-3)
+    np.testing.assert_allclose(sc.truth.attitude(t), truth_a_14h.attitude(t), atol=1e-9)
