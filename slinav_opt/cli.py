@@ -73,6 +73,7 @@ def _interrupted(signum: int) -> int:
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = ["slinav-opt", *(sys.argv[1:] if argv is None else argv)]  # for the manifest
     if not getattr(args, "command", None):
         parser.print_help()
         return 2

@@ -58,8 +58,8 @@ def _check_coverage(problem, run=None) -> tuple[float, float]:
 
 
 def _manifest(args, config, seeds, t0, extra=None) -> dict:
-    return report.manifest(sys.argv if sys.argv and sys.argv[0].endswith("slinav-opt") else ["slinav-opt", args.command],
-                           config, seeds, time.perf_counter() - t0, extra)
+    return report.manifest(getattr(args, "argv", ["slinav-opt", args.command]), config, seeds,
+                           time.perf_counter() - t0, extra)
 
 
 def _run_config(run, problem) -> dict:
