@@ -107,12 +107,12 @@ def _check_types(run, used, et0, et1):
 def build(problem, run, progress=None, truth_world: truth.Truth | None = None, checked=None) -> Scenario:
     """Simulate (or reuse) the truth and the observations of one Monte Carlo profile (run.seed).
 
-    checked: what precheck() returned, if it was called (it is called here otherwise), so that
-    observations are read and checked before any truth is propagated.
+    checked: what precheck() returned, if the caller ran it (the commands do, before any work); a TDM is
+    read and checked here otherwise, still before any truth is propagated.
     """
     say = progress or (lambda msg: None)
     et0, et1 = arc_bounds(problem, run)
-    if checked is None:
+    if checked is None and run.observations_tdm is not None:  # simulated data are checked after simulation below
         checked = precheck(problem, run)
     if truth_world is None:
         if run.truth_kernels is not None:
