@@ -49,9 +49,8 @@ def simulated_world(problem, et0: float, et1: float, progress=None) -> truth.Tru
         eph = ephemeris.build_arc_ephemeris(problem, et0, et1)
         world = truth.simulate(problem, et0, et1, eph, progress=say)
         say(f"truth propagated in {world.stats['propagation_s']:.1f} s; computing the noise-free observables")
-        passes = _planned_passes(problem, eph, world.schedule)
-        key = ("clean_observables", tracking.clean_key(problem), tuple(passes))
-        world.memo[key] = tracking.clean_observables(problem, eph, world, passes, ephemeris.utc_second_grid)
+        tracking.memo_clean_observables(problem, eph, world, _planned_passes(problem, eph, world.schedule),
+                                        ephemeris.utc_second_grid)
         return world
 
     key = cache.truth_key(problem, et0, et1)
@@ -82,11 +81,10 @@ def precheck(problem, run):
         return obs, dropped
     if run.truth_kernels is None:
         passes = _planned_passes(problem, eph, AttitudeSchedule.from_config(problem.attitude, et0, et1))
-        kept = [p for p in passes if p.number not in _dropped_passes(problem, run)]
-        if not kept and ({"range", "doppler"} & set(run.measurements)):
-            _check_types(run, tracking.Observations(np.zeros(0, int), np.zeros(0, object), np.zeros(0), np.zeros(0),
-                                                    np.zeros(0), np.zeros(0, int), np.zeros(1), np.zeros((1, 3)), None),
-                         et0, et1)
+        if not [p for p in passes if p.number not in _dropped_passes(problem, run)]:
+            for m in ("range", "doppler"):
+                if m in run.measurements:
+                    raise _missing(run, m, et0, et1)
     return None
 
 
@@ -94,14 +92,17 @@ def _dropped_passes(problem, run):
     return problem.tracking.reduced_drop_passes if run.dsn == "reduced" else ()
 
 
+def _missing(run, m, et0, et1) -> DataError:
+    where = run.observations_tdm or "the simulated schedule"
+    return DataError(f"the run lists {m} measurements but {where} has none inside the arc "
+                     f"({ephemeris.utc_from_et(et0, 0)} .. {ephemeris.utc_from_et(et1, 0)}, {run.dsn} DSN)")
+
+
 def _check_types(run, used, et0, et1):
     counts = used.counts()
     for m in run.measurements:
-        n = counts[m] if m == "accelerometer" else sum(counts[m].values())
-        if n == 0:
-            where = run.observations_tdm or "the simulated schedule"
-            raise DataError(f"the run lists {m} measurements but {where} has none inside the arc "
-                            f"({ephemeris.utc_from_et(et0, 0)} .. {ephemeris.utc_from_et(et1, 0)}, {run.dsn} DSN)")
+        if (counts[m] if m == "accelerometer" else sum(counts[m].values())) == 0:
+            raise _missing(run, m, et0, et1)
 
 
 def build(problem, run, progress=None, truth_world: truth.Truth | None = None, checked=None) -> Scenario:

@@ -362,11 +362,16 @@ def simulate(problem, run, eph, truth, passes: list[Pass], seed: int, et_grid) -
     sigma leaves every other realization unchanged. The noise-free part is
     computed once per truth and kept in ``truth.memo``.
     """
+    return add_noise(problem, run, memo_clean_observables(problem, eph, truth, passes, et_grid), seed)
+
+
+def memo_clean_observables(problem, eph, truth, passes: list[Pass], et_grid) -> CleanObservables:
+    """The noise-free observables of these passes, computed once per truth and kept in ``truth.memo``."""
     key = ("clean_observables", clean_key(problem), tuple(passes))
     clean = truth.memo.get(key)
     if clean is None:
         clean = truth.memo[key] = clean_observables(problem, eph, truth, passes, et_grid)
-    return add_noise(problem, run, clean, seed)
+    return clean
 
 
 def add_noise(problem, run, clean: CleanObservables, seed: int) -> Observations:
