@@ -249,7 +249,7 @@ def _solve_gn(prob: odproblem.ODProblem, settings, progress=None, edit_sigma=Non
     say = progress or (lambda m: None)
     t0 = time.perf_counter()
     n = prob.n_intervals
-    odproblem.linearize(prob, prob.x_ref, np.zeros((n, 3)), np.zeros(len(odproblem.PARAMS)))  # builds the Functions
+    odproblem.linearizers(prob)  # the step and measurement Jacobian Functions, built once
     build_s = time.perf_counter() - t0
     x, w, p = prob.x_ref.copy(), np.zeros((n, 3)), np.zeros(len(odproblem.PARAMS))
     iters, rounds = 0, 1 + (3 if settings.huber_sigma else 0) + (3 if edit_sigma else 0)

@@ -243,7 +243,7 @@ class Linearization:
     rows: list  # per block: (index (M,), resid (M, d), Hx (M, d, 6), Hw (M, d, 3), Hp (M, d, 5), sigma (M, d), active)
 
 
-def _linearizers(prob: ODProblem):
+def linearizers(prob: ODProblem):
     """Value-and-Jacobian Functions of the step and of every measurement block, built once per problem."""
     cached = prob.info.get("_linearizers")
     if cached is not None and cached[0] == prob.gm_nominal:
@@ -265,7 +265,7 @@ def _linearizers(prob: ODProblem):
 
 
 def linearize(prob: ODProblem, x: np.ndarray, w: np.ndarray, p_full: np.ndarray) -> Linearization:
-    step_map, meas = _linearizers(prob)
+    step_map, meas = linearizers(prob)
     n = prob.n_intervals
     xn, ja, jb, jc = step_map(x[:-1].T, w.T, prob.env.T, p_full)
     xn = np.asarray(xn).T
