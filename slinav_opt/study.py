@@ -33,8 +33,6 @@ from . import __version__, cache, config, interrupt
 
 RUN_COLUMNS = ("status", "converged", "rms_r_m", "rms_t_m", "rms_n_m", "nees_mean", "within_3sigma_fraction",
                "solve_time_s")
-CELL_COLUMNS = ("rms_r_m", "rms_t_m", "rms_n_m", "nees_mean", "within_3sigma_fraction", "n_runs", "n_failed",
-                "mean_solve_time_s")
 
 
 @dataclass(frozen=True)
@@ -211,8 +209,7 @@ def execute(specs: list[RunSpec], store, done: dict[str, dict], workers: int | N
     """Run every spec not in done; store(record, series) is called as each run finishes. Returns all records."""
     say = say or (lambda m: None)
     records = dict(done)
-    todo = [g for g in groups([s for s in specs if s.run_id not in done])]
-    todo = [[s for s in g if s.run_id not in done] for g in todo]
+    todo = groups([s for s in specs if s.run_id not in done])
     n_todo = sum(len(g) for g in todo)
     say(f"{len(specs)} runs, {len(done)} already done, {n_todo} to run in {len(todo)} groups")
     if not todo:
