@@ -60,7 +60,7 @@ def truth_key(problem, et_start_s: float, et_end_s: float) -> str:
     return digest(d, 24)
 
 
-_TRUTH_MODULES = ("algebra", "attitude", "constants", "dynamics", "ephemeris", "forces", "frames", "models", "tracking", "truth")
+_TRUTH_MODULES = ("algebra", "attitude", "constants", "dynamics", "ephemeris", "forces", "frames", "media", "models", "tracking", "truth")
 _CODE: list[str] = []
 
 

@@ -127,6 +127,9 @@ def _args_simulate(p):
     p.add_argument("--seed", type=int, default=None, help="Monte Carlo profile seed (overrides the run's)")
     p.add_argument("--hours", type=float, default=None, help="only the first HOURS of the arc")
     p.add_argument("--out", default="out/simulate", help="output folder")
+    p.add_argument("--tdm-units", choices=("km", "dsn"), default="km",
+                   help="observations.tdm in km and km/s (default) or as DSN-derived TDMs carry them: range in RU, "
+                        "Doppler as RECEIVE_FREQ in Hz with the uplink TRANSMIT_FREQ")
 
 
 def _load_problem_and_run(args, problem_path, run_path):
@@ -157,18 +160,22 @@ def _prechecked(problem, run):
     return scenario.precheck(problem, run)
 
 
-def write_scenario_files(out: Path, sc) -> None:
-    """observations.tdm, truth kernels, a measurement plot: everything needed to re-check a run."""
+def write_scenario_files(out: Path, sc, tdm_units: str = "km") -> list[str]:
+    """observations.tdm, truth kernels (if there is a truth), a measurement plot: everything needed to re-check a run."""
     from . import tdm, truth
 
-    report.write_text(out / "observations.tdm", tdm.format_tdm(sc.used))
+    report.write_text(out / "observations.tdm", tdm.format_tdm(sc.used, units=tdm_units,
+                                                                 uplink_hz=sc.problem.tracking.uplink_hz))
+    report.plot_measurements(out / "measurements.png", sc)
+    if sc.truth is None:
+        return ["observations.tdm", "measurements.png"]
     tmp = out / ".kernels"
     truth.write_kernels(sc.truth, tmp / "truth.bsp", tmp / "truth.bc", tmp / "truth.tsc")
     for name in ("truth.bsp", "truth.bc", "truth.tsc"):
         report.write_bytes(out / name, (tmp / name).read_bytes())
         (tmp / name).unlink()
     tmp.rmdir()
-    report.plot_measurements(out / "measurements.png", sc)
+    return ["observations.tdm", "measurements.png", "truth.bsp", "truth.bc", "truth.tsc"]
 
 
 def _cmd_simulate(args) -> int:
@@ -179,7 +186,7 @@ def _cmd_simulate(args) -> int:
     checked = _prechecked(problem, run)
     with report.OutputFolder(args.out) as out:
         sc = scenario.build(problem, run, progress, checked=checked)
-        write_scenario_files(out.path, sc)
+        write_scenario_files(out.path, sc, args.tdm_units)
         summary = {
             "problem": problem.name, "seed": run.seed, "dsn": run.dsn, "counts": sc.used.counts(),
             "passes": [{"number": p.number, "station": p.station, "start_utc": ephemeris.utc_from_et(p.start_s, 0),
@@ -237,22 +244,24 @@ def _cmd_run(args) -> int:
         if summary["status"] != "ok":
             out.divert(f".{summary['status']}")
         t = time.perf_counter()
-        write_scenario_files(out.path, sc)
+        written = write_scenario_files(out.path, sc)
         edited = {k: r["edited"] for k, r in est.residuals.items()}
+        scored = {} if score["err_rtn_m"] is None else {"err_rtn_m": score["err_rtn_m"]}
         report.write_npz(out.path / "estimate.npz", et_s=est.et_s, x=est.x, cov_x=est.cov_x, w_sc_mps2=est.w_sc_mps2,
-                         err_rtn_m=score["err_rtn_m"], sigma_rtn_m=score["sigma_rtn_m"],
-                         **{f"edited_{k}": v for k, v in edited.items()})
+                         sigma_rtn_m=score["sigma_rtn_m"], **scored, **{f"edited_{k}": v for k, v in edited.items()})
         report.plot_residuals(out.path / "residuals.png", est, sc.et_start_s)
-        report.plot_errors_rtn(out.path / "errors_rtn.png", [(est.estimator, est, score)], sc)
-        report.write_estimate_products(out.path, est, f"{est.estimator} estimate of {problem.name}, seed {run.seed}")
+        rtn_figure = "errors_rtn.png" if sc.truth is not None else "sigmas_rtn.png"
+        report.plot_errors_rtn(out.path / rtn_figure, [(est.estimator, est, score)], sc)
+        what = f"seed {run.seed}" if sc.truth is not None else f"observations {run.observations_tdm}"
+        report.write_estimate_products(out.path, est, f"{est.estimator} estimate of {problem.name}, {what}")
         stages["write_s"] = time.perf_counter() - t
         stages["total_s"] = time.perf_counter() - t0
         summary["stage_timings_s"] = stages
         report.write_json(out.path / "summary.json", summary)
         report.write_json(out.path / "manifest.json", _manifest(args, _run_config(run, problem), [run.seed], t0))
     print(report.format_run_summary(summary))
-    print(f"wrote {out.target}/summary.json, estimate.npz, estimate.oem, estimate.bsp, residuals.png, errors_rtn.png, "
-          "observations.tdm, truth kernels")
+    print(f"wrote {out.target}/summary.json, estimate.npz, estimate.oem, estimate.bsp, residuals.png, {rtn_figure}, "
+          + ", ".join(written))
     if summary["status"] != "ok":
         print(f"slinav-opt: {summary['status']}: {summary['reason']}; results for diagnosis in {out.target}",
               file=sys.stderr)

@@ -158,6 +158,17 @@ class Station(_Frozen):
     itrf93_m: Vec3
 
 
+class Delays(_Frozen):
+    """Round-trip signal delays of the ranging equipment, in the measured range (DSN calibrations).
+
+    The measured one-way-equivalent range is the light-time range plus c/2 times
+    their sum; simulation adds them and the computed range includes them.
+    """
+
+    spacecraft_s: NonNegFloat = Field(0.0, description="transponder group delay")
+    stations_s: dict[str, NonNegFloat] = Field({}, description="per station, e.g. {DSS-36: 1.2e-6}")
+
+
 class Tracking(_Frozen):
     elevation_mask_deg: Annotated[float, Field(ge=0, lt=90)] = 10.0
     cadence_s: PositiveFloat = 60.0
@@ -177,6 +188,21 @@ class Tracking(_Frozen):
         ("sun", "earth", "jupiter"), description="bodies whose Shapiro delay relativistic light time includes")
     station_time_scale: bool = Field(True, description="relativistic light time: the round trip in station (atomic) "
                                                        "time, TDB - TAI differenced between transmission and reception")
+    troposphere: Literal["none", "saastamoinen"] = Field(
+        "none", description="saastamoinen: Saastamoinen zenith delays of a standard atmosphere at the station height, "
+                            "mapped with Black & Eisner (1984); the same in simulation and estimation (media.py)")
+    ionosphere_zenith_tecu: NonNegFloat = Field(
+        0.0, description="vertical total electron content (TEC units) of a thin shell at 350 km; 0 = no ionosphere")
+    uplink_hz: PositiveFloat = Field(7188.65e6, description="X-band uplink (FACTS.md): range units, Doppler in Hz, "
+                                                           "the ionosphere's dispersion")
+    delays: Delays = Field(Delays(), description="range delay calibrations (round trip, s)")
+
+    @model_validator(mode="after")
+    def _band(self):
+        from .media import uplink_band
+
+        uplink_band(self.uplink_hz)  # S or X band: the DSN's range-unit factor and turnaround are known
+        return self
 
 
 class Accelerometer(_Frozen):
@@ -248,6 +274,9 @@ class Problem(_Frozen):
         names = [s.name for s in self.stations]
         if len(set(names)) != len(names):
             raise ValueError("station names must be unique")
+        unknown = sorted(set(self.tracking.delays.stations_s) - set(names))
+        if unknown:
+            raise ValueError(f"tracking.delays.stations_s names unknown stations {unknown} (stations: {', '.join(names)})")
         if self.orbit.radius_m <= max(self.bennu.radii_m):
             raise ValueError(f"orbit.radius_m {self.orbit.radius_m:g} m is inside Bennu's bounding ellipsoid "
                              f"(largest radius {max(self.bennu.radii_m):g} m)")
@@ -312,6 +341,42 @@ class TruthKernels(_Frozen):
     sclk: str
 
 
+class APriori(_Frozen):
+    """The a priori state at the arc start, for runs on real data (no truth to draw it about).
+
+    Either epoch_utc + position_m + velocity_mps (EME2000, about Bennu), or
+    oem: an OEM whose first state is at the arc start (e.g. a previous run's
+    estimate.oem, km and km/s, REF_FRAME EME2000, CENTER_NAME BENNU).
+    """
+
+    epoch_utc: str | None = None
+    position_m: Vec3 | None = None
+    velocity_mps: Vec3 | None = None
+    oem: str | None = Field(None, description="OEM file, relative to the run file")
+    frame: Literal["EME2000"] = "EME2000"
+    center: Literal["BENNU"] = "BENNU"
+    position_sigma_m: PositiveFloat | None = Field(None, description="default: the problem's initial_errors")
+    velocity_sigma_mps: PositiveFloat | None = Field(None, description="default: the problem's initial_errors")
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        state = [self.epoch_utc, self.position_m, self.velocity_mps]
+        if self.oem is not None and any(x is not None for x in state):
+            raise ValueError("give either oem or epoch_utc + position_m + velocity_mps, not both")
+        if self.oem is None and any(x is None for x in state):
+            raise ValueError("needs epoch_utc, position_m and velocity_mps (or oem)")
+        if self.epoch_utc is not None and not check_utc(self.epoch_utc):
+            raise ValueError(f"epoch_utc: expected an ISO UTC time like 2019-02-08T00:00:00, got {self.epoch_utc!r}")
+        return self
+
+
+class AttitudeKernels(_Frozen):
+    """The spacecraft's attitude from a CK (+ SCLK), for runs without a truth; paths relative to the run file."""
+
+    ck: str
+    sclk: str
+
+
 class Run(_Frozen):
     problem: str = Field(description="problem file, relative to the run file")
     estimator: Literal["batch", "ckf", "ckf+smoother"] = "batch"
@@ -332,6 +397,12 @@ class Run(_Frozen):
     noise_free: bool = Field(False, description="simulate observations without noise (twin experiments)")
     observations_tdm: str | None = Field(None, description="read observations from this CCSDS TDM instead of simulating them")
     truth_kernels: TruthKernels | None = Field(None, description="take the truth from SPK + CK + SCLK (e.g. NAIF's reconstructed OSIRIS-REx kernels)")
+    a_priori: APriori | None = Field(
+        None, description="the a priori state (default: drawn about the truth); with observations_tdm and no "
+                          "truth_kernels the run has no truth at all: real data")
+    attitude_kernels: AttitudeKernels | None = Field(
+        None, description="runs without a truth: attitude from this CK (default: the problem's attitude profile "
+                          "along the reference trajectory)")
     arc_duration_h: Annotated[float, Field(gt=0)] | None = Field(None, description="truncate the arc (tests, quick looks)")
     batch: BatchSettings = BatchSettings()
     ckf: CkfSettings = CkfSettings()
@@ -339,6 +410,18 @@ class Run(_Frozen):
         {}, description="keys of the problem file replaced for this run (nested mappings merge), e.g. {truth: {gravity_degree: 3}}"
     )
     source_dir: str = ""
+
+    @model_validator(mode="after")
+    def _attitude_source(self):
+        if self.attitude_kernels is not None and not self.truthless:
+            raise ValueError("attitude_kernels: only for runs without a truth (observations_tdm + a_priori, no "
+                             "truth_kernels); otherwise the truth's attitude is the spacecraft's knowledge")
+        return self
+
+    @property
+    def truthless(self) -> bool:
+        """Observations from a TDM, a priori from the file, no truth kernels: nothing to score against."""
+        return self.observations_tdm is not None and self.a_priori is not None and self.truth_kernels is None
 
     def problem_path(self) -> Path:
         return self.resolve(self.problem)
@@ -548,6 +631,10 @@ def resolve_run(run: Run, path: Path) -> tuple[Run, Problem]:
     named = [("observations_tdm", run.observations_tdm)]
     if run.truth_kernels is not None:
         named += [(f"truth_kernels.{k}", getattr(run.truth_kernels, k)) for k in ("spk", "ck", "sclk")]
+    if run.attitude_kernels is not None:
+        named += [(f"attitude_kernels.{k}", getattr(run.attitude_kernels, k)) for k in ("ck", "sclk")]
+    if run.a_priori is not None and run.a_priori.oem is not None:
+        named.append(("a_priori.oem", run.a_priori.oem))
     for key, value in named:
         if value is not None and not run.resolve(value).is_file():
             raise ConfigError(f"{path}: {key}: file not found: {run.resolve(value)}")

@@ -24,7 +24,7 @@ import casadi as ca
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from . import compiled, dynamics, ephemeris, models, tracking
+from . import compiled, dynamics, ephemeris, media, models, tracking
 
 PARAMS = ("gm", "srp_scale", "accel_bias_x", "accel_bias_y", "accel_bias_z")
 
@@ -120,10 +120,12 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
     step = dynamics.step_function(grav, h, bset.substeps)
     gm_nom = filt.gravity.gm_m3ps2
 
-    sigma0 = np.array([problem.initial_errors.position_sigma_m] * 3 + [problem.initial_errors.velocity_sigma_mps] * 3)
-    gen = tracking.noise_generator(run.seed, "initial")
-    x0_true = np.r_[truth.position(et_nodes[0]), truth.velocity(et_nodes[0])]
-    drawn = x0_true + sigma0 * gen.standard_normal(6)
+    x0_true = None if truth is None else np.r_[truth.position(et_nodes[0]), truth.velocity(et_nodes[0])]
+    if scen.a_priori is not None:  # from the run file (real data, or a chosen a priori)
+        drawn, sigma0 = scen.a_priori
+    else:
+        sigma0 = np.array([problem.initial_errors.position_sigma_m] * 3 + [problem.initial_errors.velocity_sigma_mps] * 3)
+        drawn = x0_true + sigma0 * tracking.noise_generator(run.seed, "initial").standard_normal(6)
     x0_prior = drawn if x0_prior is None else np.asarray(x0_prior, dtype=float)
 
     # known inputs along the arc: attitude (the spacecraft's own knowledge), Bennu rotation, Sun
@@ -131,38 +133,50 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
     flat = et_st.ravel()
     sun_st = eph.sun_from_bennu(flat).reshape(*et_st.shape, 3)
     w_st = body.w_rad(et_st)
-    dcm_st = truth.attitude(flat)
     mid = 0.5 * (et_nodes[:-1] + et_nodes[1:])
-    dcm_eme_from_sc_mid = np.transpose(truth.attitude(mid), (0, 2, 1))
     acc_cfg = problem.accelerometer
     nq = acc_cfg.substeps
     t_q = tracking.quadrature_epochs(et_nodes[:-1], h, nq).ravel()
-    dcm_q = truth.attitude(t_q)
     sun_q = eph.sun_from_bennu(t_q)
+    attitude = scen.attitude
+    att = {}  # dcm_sc_from_eme at the stage, mid-interval and quadrature epochs
+
+    def spline_of(x_nodes):
+        return CubicHermiteSpline(et_nodes - et_nodes[0], x_nodes[:, :3], x_nodes[:, 3:], axis=0)
+
+    def attitude_along(x_nodes):
+        """The attitude at every epoch the problem needs; a profile is evaluated along x_nodes."""
+        if att and not attitude.needs_position:
+            return
+        sp = spline_of(x_nodes) if attitude.needs_position else None
+        for key, t in (("st", flat), ("mid", mid), ("q", t_q)):
+            att[key] = attitude(t, None if sp is None else sp(t - et_nodes[0]))
 
     def propagate(a_ng_st):
-        env = dynamics.pack_env(w_st, sun_st, a_ng_st, dcm_eme_from_sc_mid)
+        dcm_mid = np.transpose(att["mid"], (0, 2, 1)) if att else np.broadcast_to(np.eye(3), (len(mid), 3, 3))
+        env = dynamics.pack_env(w_st, sun_st, a_ng_st, dcm_mid)
         acc = step.mapaccum("ref", len(et_nodes) - 1)
         xs = np.asarray(acc(x0_prior, np.zeros((3, len(mid))), env.T, gm_nom, 1.0)).T
         return env, np.vstack([x0_prior, xs])
 
     def ng_along(x_nodes):
-        spline = CubicHermiteSpline(et_nodes - et_nodes[0], x_nodes[:, :3], x_nodes[:, 3:], axis=0)
-        ng_sc = sum(models.ng_accelerations_sc(filt, spline(flat - et_nodes[0]), sun_st.reshape(-1, 3), dcm_st).values())
+        attitude_along(x_nodes)
+        dcm_st = att["st"]
+        ng_sc = sum(models.ng_accelerations_sc(filt, spline_of(x_nodes)(flat - et_nodes[0]), sun_st.reshape(-1, 3), dcm_st).values())
         return np.einsum("nji,nj->ni", dcm_st, ng_sc).reshape(*et_st.shape, 3)
 
     if reference is None:
         say("building the reference trajectory from the a priori state")
-        env, x_ref = propagate(np.zeros((*et_st.shape, 3)))
+        env, x_ref = propagate(np.zeros((*et_st.shape, 3)))  # no NG, no stochastic acceleration: attitude not needed
         for _ in range(2):  # the filter's NG depends on position only weakly (albedo): two passes converge it
             a_ng = ng_along(x_ref)
             env, x_ref = propagate(a_ng)
     else:
         x_ref = np.asarray(reference, dtype=float)
         a_ng = ng_along(x_ref)
-        env = dynamics.pack_env(w_st, sun_st, a_ng, dcm_eme_from_sc_mid)
-    spline = CubicHermiteSpline(et_nodes - et_nodes[0], x_ref[:, :3], x_ref[:, 3:], axis=0)
-    ng_q = sum(models.ng_accelerations_sc(filt, spline(t_q - et_nodes[0]), sun_q, dcm_q, body_light_stride=nq).values())
+        env = dynamics.pack_env(w_st, sun_st, a_ng, np.transpose(att["mid"], (0, 2, 1)))
+    spline = spline_of(x_ref)
+    ng_q = sum(models.ng_accelerations_sc(filt, spline(t_q - et_nodes[0]), sun_q, att["q"], body_light_stride=nq).values())
     ngbar = ng_q.reshape(len(mid), nq, 3).mean(axis=1)
 
     sig, est, con = _param_setup(problem, run)
@@ -190,6 +204,7 @@ def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes)
     spline = CubicHermiteSpline(x_nodes, x_ref[:, :3], x_ref[:, 3:], axis=0)
     h = et_nodes[1] - et_nodes[0]
     model = tracking.light_time_model(scen.problem)
+    med = media.media_model(scen.problem)
     blocks = []
     for kind, name in ((tracking.RANGE, "range"), (tracking.DOPPLER, "doppler")):
         rows_idx, rows_menv, rows_obs, rows_sig, rows_t = [], [], [], [], []
@@ -203,7 +218,8 @@ def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes)
                 r_ref = spline(end.x_bounce_s)
                 menv = np.hstack([tau[:, None], end.d_down_m, end.d_up_m, r_ref])
                 # the relativistic terms (Shapiro, station time scale) are held at the reference, like the geometry
-                offset = tracking.two_way_range_m(r_ref, end.d_down_m, end.d_up_m) + end.relativistic_m
+                offset = (tracking.two_way_range_m(r_ref, end.d_down_m, end.d_up_m) + end.relativistic_m
+                          + media.range_correction_m(med, eph, st, end))
             else:
                 start = tracking.solve_light_time(eph, st, t - obs.doppler_count_s, spline, model)
                 centre = 0.5 * (end.x_bounce_s + start.x_bounce_s)
@@ -211,7 +227,8 @@ def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes)
                 menv = np.hstack([(end.x_bounce_s - x_nodes[k])[:, None], end.d_down_m, end.d_up_m,
                                   (start.x_bounce_s - x_nodes[k])[:, None], end.d_down_m - start.d_down_m,
                                   end.d_up_m - start.d_up_m])
-                offset = (end.relativistic_m - start.relativistic_m) / obs.doppler_count_s
+                offset = ((end.relativistic_m - start.relativistic_m) / obs.doppler_count_s
+                          + media.doppler_correction_mps(med, eph, st, end, start, obs.doppler_count_s))
             grav_env = np.column_stack([body.w_rad(et_nodes[k]), eph.sun_from_bennu(et_nodes[k]), a_ng_nodes[k]])
             parts = [menv, grav_env] + ([np.full((len(k), 1), obs.doppler_count_s)] if kind == tracking.DOPPLER else [])
             rows_idx.append(k)

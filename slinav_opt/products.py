@@ -63,3 +63,49 @@ def spk_bytes(et_s, x_m, note: str = "slinav_opt estimate") -> bytes:
         finally:
             sp.spkcls(handle)
         return path.read_bytes()
+
+
+class OemError(ValueError):
+    """An OEM cannot give an a priori state; the message names the file and line."""
+
+
+def read_oem_first_state(path) -> tuple[float, np.ndarray]:
+    """(TDB epoch s, state m and m/s) of the first data line of an OEM about Bennu in EME2000 (KVN, km and km/s)."""
+    path = Path(path)
+    try:
+        lines = path.read_text().splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise OemError(f"{path}: cannot read as text: {exc}") from None
+    meta, in_meta = {}, False
+    for i, raw in enumerate(lines, start=1):
+        line = raw.strip()
+        if not line or line.startswith("COMMENT"):
+            continue
+        if line == "META_START":
+            meta, in_meta = {}, True
+            continue
+        if line == "META_STOP":
+            in_meta = False
+            for key, allowed in (("CENTER_NAME", ("BENNU",)), ("REF_FRAME", ("EME2000", "J2000")), ("TIME_SYSTEM", ("TDB", "UTC"))):
+                if meta.get(key) not in allowed:
+                    raise OemError(f"{path}:{i}: {key} = {meta.get(key)}: an a priori state needs {' or '.join(allowed)}")
+            continue
+        if in_meta:
+            if "=" in line:
+                k, v = (x.strip() for x in line.split("=", 1))
+                meta[k] = v
+            continue
+        if meta and "=" not in line:
+            parts = line.split()
+            if len(parts) < 7:
+                raise OemError(f"{path}:{i}: a state line needs an epoch and six numbers")
+            try:
+                state = np.array([float(x) for x in parts[1:7]]) * 1e3
+                ephemeris.load_kernels()
+                et = sp.str2et(f"{parts[0].replace('T', ' ')} {meta['TIME_SYSTEM']}")  # ISO 'T' takes no system label
+            except (ValueError, sp.utils.exceptions.SpiceyError):
+                raise OemError(f"{path}:{i}: not an epoch and six numbers: {line[:60]!r}") from None
+            if not np.all(np.isfinite(state)):
+                raise OemError(f"{path}:{i}: the state must be finite")
+            return float(et), state
+    raise OemError(f"{path}: no state line after a META block")

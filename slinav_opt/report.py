@@ -321,7 +321,7 @@ def plot_measurements(path, sc):
         axes[2].legend(fontsize=8)
     axes[2].grid(True, alpha=0.3)
     axes[2].set_xlabel("hours from arc start")
-    axes[0].set_title("simulated observations")
+    axes[0].set_title("observations" if sc.truth is None or sc.run.observations_tdm else "simulated observations")
     return save_figure(fig, path)
 
 
@@ -354,7 +354,8 @@ def plot_errors_rtn(path, rows, sc):
     for (name, est, score), colour in zip(rows, ("tab:blue", "tab:orange", "tab:green", "tab:red")):
         t = (est.et_s - t0) / 3600
         for i, ax in enumerate(axes):
-            ax.plot(t, score["err_rtn_m"][:, i], color=colour, lw=0.9, label=f"{name} error")
+            if score["err_rtn_m"] is not None:
+                ax.plot(t, score["err_rtn_m"][:, i], color=colour, lw=0.9, label=f"{name} error")
             ax.plot(t, score["sigma_rtn_m"][:, i], color=colour, lw=0.6, ls="--", label=f"{name} 1-sigma")
             ax.plot(t, -score["sigma_rtn_m"][:, i], color=colour, lw=0.6, ls="--")
     for i, ax in enumerate(axes):
@@ -363,7 +364,8 @@ def plot_errors_rtn(path, rows, sc):
         ax.set_ylabel(f"{'RTN'[i]} [m]")
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7, ncol=2)
-    axes[0].set_title(f"{sc.problem.name}: position error and 1-sigma, RTN (DSN passes shaded)")
+    what = "position error and 1-sigma, RTN" if sc.truth is not None else "formal 1-sigma, RTN of the estimate (no truth)"
+    axes[0].set_title(f"{sc.problem.name}: {what} (DSN passes shaded)")
     axes[-1].set_xlabel("hours from arc start")
     return save_figure(fig, path)
 
@@ -371,9 +373,15 @@ def plot_errors_rtn(path, rows, sc):
 def format_run_summary(s: dict) -> str:
     r = s["rms_rtn_m"]
     res = ", ".join(f"{k} {v:.2f}" for k, v in s["residual_rms_sigma"].items() if v is not None)
+    if r is None:
+        f = s["formal_sigma_rtn_m"]["end"]
+        scored = f"  no truth: formal 1-sigma at the arc end R/T/N = {f[0]:.2f} / {f[1]:.2f} / {f[2]:.2f} m"
+    else:
+        scored = f"  RMS position error R/T/N = {r[0]:.2f} / {r[1]:.2f} / {r[2]:.2f} m, NEES mean {s['nees_mean']:.2f}"
+    params = ", ".join(f"{k} {v['value']:.3g} +- {v['sigma']:.2g}" for k, v in s.get("params", {}).items()
+                       if v["mode"] == "estimated" and v["sigma"] is not None)
     return (f"{s['estimator']}: converged {s['converged']} after {s['iterations']} iterations in {s['solve_time_s']:.1f} s\n"
-            f"  RMS position error R/T/N = {r[0]:.2f} / {r[1]:.2f} / {r[2]:.2f} m, NEES mean {s['nees_mean']:.2f}\n"
-            f"  residual RMS [sigma]: {res}")
+            f"{scored}\n  residual RMS [sigma]: {res}" + (f"\n  estimated: {params}" if params else ""))
 
 
 def format_compare(results: dict) -> str:
@@ -382,8 +390,11 @@ def format_compare(results: dict) -> str:
     for name, s in results.items():
         r = s["rms_rtn_m"]
         res = ", ".join(f"{k} {v:.2f}" for k, v in s["residual_rms_sigma"].items() if v is not None)
-        lines.append(f"| {name} | {s['converged']} | {r[0]:.2f} | {r[1]:.2f} | {r[2]:.2f} | {s['nees_mean']:.2f} | "
-                     f"{s['solve_time_s']:.2f} | {res} |")
+        if r is None:  # no truth: the formal 1-sigma at the arc end
+            cells = " | ".join(f"1-sigma {x:.2f}" for x in s["formal_sigma_rtn_m"]["end"]) + " | -"
+        else:
+            cells = f"{r[0]:.2f} | {r[1]:.2f} | {r[2]:.2f} | {s['nees_mean']:.2f}"
+        lines.append(f"| {name} | {s['converged']} | {cells} | {s['solve_time_s']:.2f} | {res} |")
     return "\n".join(lines) + "\n"
 
 

@@ -35,12 +35,16 @@ def prepare(problem, run, progress=None):
 
 
 def summarize(est, sc) -> tuple[dict, dict]:
-    """Scores against the truth over the study's window, and the estimator's own figures.
+    """Scores against the truth over the study's window (None without a truth), and the estimator's own figures.
 
     The scoring window starts at the planned pass ``score_from_pass`` of the
     full schedule, so full and reduced DSN are scored over the same span.
     """
-    s = metrics.score(est, sc.truth, sc.observations.passes, sc.problem.tracking.score_from_pass)
+    if sc.truth is None:  # real data: nothing to score against; the estimate's own uncertainty instead
+        s = {"err_rtn_m": None, "sigma_rtn_m": metrics.rtn_sigmas(est.cov_x[:, :3, :3], est.x[:, :3], est.x[:, 3:]),
+             "nees": None, "rms_rtn_m": None, "nees_mean": None, "within_3sigma_fraction": None}
+    else:
+        s = metrics.score(est, sc.truth, sc.observations.passes, sc.problem.tracking.score_from_pass)
     status, reason = check(est, sc.run)
     return {
         "estimator": est.estimator, "status": status, "reason": reason,
@@ -49,6 +53,8 @@ def summarize(est, sc) -> tuple[dict, dict]:
         "rms_rtn_m": s["rms_rtn_m"], "nees_mean": s["nees_mean"], "within_3sigma_fraction": s["within_3sigma_fraction"],
         "residual_rms_sigma": est.residual_rms_sigma(), "edited": est.edited_counts(), "params": est.params,
         "variance_factors": est.variance_factors,
+        "formal_sigma_rtn_m": {"end": [float(x) for x in s["sigma_rtn_m"][-1]],
+                               "max": [float(x) for x in s["sigma_rtn_m"].max(axis=0)]},
     }, s
 
 

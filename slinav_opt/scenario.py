@@ -12,20 +12,73 @@ from .attitude import AttitudeSchedule
 
 
 @dataclass
+class AttitudeKnowledge:
+    """What the estimators know of the spacecraft's attitude (dcm_sc_from_eme at epochs).
+
+    The truth's attitude when there is a truth (the spacecraft's own
+    knowledge); otherwise a CK, or the problem's attitude profile evaluated
+    along a trajectory the caller gives (``needs_position``).
+    """
+
+    truth: object = None
+    schedule: AttitudeSchedule | None = None
+    eph: object = None
+    from_ck: bool = False
+
+    @property
+    def needs_position(self) -> bool:
+        return self.truth is None and not self.from_ck
+
+    def __call__(self, et_s, r_eme_m=None):
+        et_s = np.atleast_1d(np.asarray(et_s, dtype=float))
+        if self.truth is not None:
+            return self.truth.attitude(et_s)
+        if self.from_ck:
+            return truth.ck_attitude(et_s)
+        return self.schedule.dcm_sc_from_eme(et_s, r_eme_m, self.eph.sun_from_bennu(et_s), self.eph.earth_from_bennu(et_s))
+
+
+@dataclass
 class Scenario:
     problem: object
     run: object
     et_start_s: float
     et_end_s: float
     eph: ephemeris.ArcEphemeris
-    truth: truth.Truth
-    observations: tracking.Observations  # the full simulated set
+    truth: truth.Truth | None  # None: a run on real data, nothing to score against
+    observations: tracking.Observations  # the full simulated (or read) set
     used: tracking.Observations  # what the run's estimator processes
     dropped: dict = field(default_factory=dict)  # observations read but outside the arc, per type
+    attitude: AttitudeKnowledge = field(default_factory=AttitudeKnowledge)
+    a_priori: tuple | None = None  # (state (6,), sigma (6,)) from the run file; None = drawn about the truth
 
     @property
     def passes(self):
         return self.observations.passes
+
+
+def a_priori_state(problem, run, et0: float):
+    """(state (6,), 1-sigma (6,)) of the run file's a priori at the arc start, or None (drawn about the truth)."""
+    ap = run.a_priori
+    if ap is None:
+        return None
+    if ap.oem is not None:
+        from . import products
+
+        try:
+            et, state = products.read_oem_first_state(run.resolve(ap.oem))
+        except products.OemError as exc:
+            raise DataError(f"a_priori.oem: {exc}") from None
+        where = f"the first state of {ap.oem}"
+    else:
+        et, state = ephemeris.et_from_utc(ap.epoch_utc), np.r_[ap.position_m, ap.velocity_mps]
+        where = f"a_priori.epoch_utc {ap.epoch_utc}"
+    if abs(et - et0) > 1e-3:
+        raise DataError(f"{where} is at {ephemeris.utc_from_et(et, 3)}, not at the arc start "
+                        f"{ephemeris.utc_from_et(et0, 3)} (the a priori is the state at the arc start)")
+    ie = problem.initial_errors
+    sigma = np.array([ap.position_sigma_m or ie.position_sigma_m] * 3 + [ap.velocity_sigma_mps or ie.velocity_sigma_mps] * 3)
+    return np.asarray(state, dtype=float), sigma
 
 
 def arc_bounds(problem, run=None) -> tuple[float, float]:
@@ -70,6 +123,7 @@ def precheck(problem, run):
     """
     et0, et1 = arc_bounds(problem, run)
     eph = ephemeris.build_arc_ephemeris(problem, et0, et1)
+    a_priori_state(problem, run, et0)
     if run.observations_tdm is not None:
         from . import tdm
 
@@ -77,6 +131,7 @@ def precheck(problem, run):
         read = tdm.read_tdm(run.resolve(run.observations_tdm), [s.name for s in problem.stations], trk.range_sigma_m,
                             trk.doppler_sigma_mps, run.accelerometer_sigma_mps2)
         obs, dropped = _inside_arc(read, eph, et0, et1)
+        dropped.update({f"ignored {k}": v for k, v in read.ignored.items()})
         _check_types(run, obs.select(run.measurements, _dropped_passes(problem, run)), et0, et1)
         return obs, dropped
     if run.truth_kernels is None:
@@ -115,6 +170,8 @@ def build(problem, run, progress=None, truth_world: truth.Truth | None = None, c
     et0, et1 = arc_bounds(problem, run)
     if checked is None and run.observations_tdm is not None:  # simulated data are checked after simulation below
         checked = precheck(problem, run)
+    if run.truthless:
+        return _truthless(problem, run, et0, et1, checked, say)
     if truth_world is None:
         if run.truth_kernels is not None:
             k = run.truth_kernels
@@ -138,7 +195,29 @@ def build(problem, run, progress=None, truth_world: truth.Truth | None = None, c
         obs = tracking.simulate(problem, run, eph, truth_world, passes, run.seed, ephemeris.utc_second_grid)
     used = obs.select(run.measurements, _dropped_passes(problem, run))
     _check_types(run, used, et0, et1)
-    return Scenario(problem, run, et0, et1, eph, truth_world, obs, used, dropped)
+    return Scenario(problem, run, et0, et1, eph, truth_world, obs, used, dropped, AttitudeKnowledge(truth=truth_world),
+                    a_priori_state(problem, run, et0))
+
+
+def _truthless(problem, run, et0, et1, checked, say) -> Scenario:
+    """A run on observations alone: the a priori from the run file, the attitude from a CK or the profile."""
+    obs, dropped = checked
+    say(f"read {len(obs.kind)} DSN points and {len(obs.dv_et_s)} accelerometer samples from {run.observations_tdm} "
+        "(no truth: residuals, covariances and parameters only)")
+    say("sampling ephemerides")
+    eph = ephemeris.build_arc_ephemeris(problem, et0, et1)
+    if run.attitude_kernels is not None:
+        ephemeris.load_kernels([run.resolve(run.attitude_kernels.sclk), run.resolve(run.attitude_kernels.ck)])
+        att = AttitudeKnowledge(from_ck=True)
+        try:
+            att([et0, et1])
+        except truth.TruthError as exc:
+            raise DataError(f"attitude_kernels.ck: {exc}") from None
+    else:
+        att = AttitudeKnowledge(schedule=AttitudeSchedule.from_config(problem.attitude, et0, et1), eph=eph)
+    used = obs.select(run.measurements, _dropped_passes(problem, run))
+    _check_types(run, used, et0, et1)
+    return Scenario(problem, run, et0, et1, eph, None, obs, used, dropped, att, a_priori_state(problem, run, et0))
 
 
 def _inside_arc(obs, eph, et0: float, et1: float):

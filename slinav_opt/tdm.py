@@ -11,18 +11,35 @@ spacecraft frame, sample starting at the tag), so standard readers skip it.
 Numbers are written as the exact decimal shift of the shortest repr of the
 SI value, and times as UTC to the microsecond of whole-second epochs, so a
 round trip reproduces every value bit for bit.
+
+With ``units="dsn"`` the station segments carry what DSN-derived TDMs carry
+instead: RANGE in range units (RANGE_UNITS = RU, the DSN's conversion
+RU = F f_T x round-trip light time, F = 1/2 at S band, 221/1498 at X band)
+and RECEIVE_FREQ_1 (Hz, averaged over the count) with a TRANSMIT_FREQ_1
+record and TURNAROUND_NUMERATOR / _DENOMINATOR; the two-way range rate is
+c/2 (1 - f_R / (M2 f_T)). The conversions are done in 40-digit decimal
+arithmetic, so the SI values come back to far below a micrometre.
+
+The reader also applies TRANSMIT_DELAY_n / RECEIVE_DELAY_n (removed from the
+ranges unless CORRECTIONS_APPLIED = YES), INTEGRATION_REF = START / MIDDLE
+(time tags moved to the end of the count) and FREQ_OFFSET; it skips records
+that carry no orbit information (CARRIER_POWER, PC_N0, PR_N0, ANGLE_1/2 and
+meteorological or media records, counted in ``Observations.ignored``) and
+refuses those it cannot model, with file:line: ramped uplinks, ambiguous
+(RANGE_MODULUS > 0) ranges, range in seconds, phase counts, clock records.
 """
 
 from __future__ import annotations
 
 import math
-from decimal import Decimal
+from decimal import Decimal, localcontext
 from pathlib import Path
 
 import numpy as np
 
-from . import ephemeris
-from .tracking import DOPPLER, RANGE, Observations, Pass
+from . import ephemeris, media
+from .constants import SPEED_OF_LIGHT_MPS
+from .tracking import DOPPLER, RANGE, XBAND_UPLINK_HZ, Observations, Pass
 
 SPACECRAFT = "OSIRIS-REX"
 
@@ -43,20 +60,63 @@ def _utc(et: float) -> str:
     return ephemeris.utc_from_et(et, 6)
 
 
-def format_tdm(obs: Observations, creation_utc: str = "2026-01-01T00:00:00") -> str:
+_PREC = 40  # decimal digits of the unit conversions
+_C = Decimal(repr(SPEED_OF_LIGHT_MPS))
+
+
+def _turnaround(uplink_hz: float) -> tuple[int, int]:
+    return {"S": (240, 221), "X": (880, 749)}[media.uplink_band(uplink_hz)]
+
+
+def _ru_per_m(uplink_hz: Decimal) -> Decimal:
+    """RU per metre of one-way-equivalent range, exactly as media.range_units_per_m but in decimal."""
+    f = Decimal(221) / Decimal(1498) if media.uplink_band(float(uplink_hz)) == "X" else Decimal(1) / Decimal(2)
+    return f * uplink_hz * 2 / _C
+
+
+def _ru(range_m: float, uplink_hz: float) -> str:
+    with localcontext() as ctx:
+        ctx.prec = _PREC
+        return str((Decimal(repr(float(range_m))) * _ru_per_m(Decimal(repr(uplink_hz)))).quantize(Decimal("1e-9")))
+
+
+def _receive_hz(rate_mps: float, uplink_hz: float) -> str:
+    num, den = _turnaround(uplink_hz)
+    with localcontext() as ctx:
+        ctx.prec = _PREC
+        f_t = Decimal(repr(uplink_hz)) * num / den
+        return str((f_t * (1 - 2 * Decimal(repr(float(rate_mps))) / _C)).quantize(Decimal("1e-15")))
+
+
+def format_tdm(obs: Observations, creation_utc: str = "2026-01-01T00:00:00", units: str = "km",
+               uplink_hz: float = XBAND_UPLINK_HZ) -> str:
+    """KVN text of the observations; units "km" (RANGE km, DOPPLER_INTEGRATED km/s) or "dsn" (RU and Hz)."""
+    if units not in ("km", "dsn"):
+        raise ValueError(f"TDM units must be km or dsn, got {units!r}")
+    dsn = units == "dsn"
     lines = ["CCSDS_TDM_VERS = 2.0", f"CREATION_DATE = {creation_utc}", "ORIGINATOR = SLINAV_OPT", ""]
     for p in obs.passes:
         sel = obs.pass_number == p.number
         if not sel.any():
             continue
+        first = _utc(obs.et_s[sel].min())
+        unit_meta = (["RANGE_UNITS = RU", f"TURNAROUND_NUMERATOR = {_turnaround(uplink_hz)[0]}",
+                      f"TURNAROUND_DENOMINATOR = {_turnaround(uplink_hz)[1]}"] if dsn else ["RANGE_UNITS = km"])
         lines += ["META_START", "TIME_SYSTEM = UTC", f"PARTICIPANT_1 = {p.station}", f"PARTICIPANT_2 = {SPACECRAFT}",
                   "MODE = SEQUENTIAL", "PATH = 1,2,1", "TIMETAG_REF = RECEIVE",
                   f"INTEGRATION_INTERVAL = {obs.doppler_count_s:g}", "INTEGRATION_REF = END", "RANGE_MODE = CONSTANT",
-                  "RANGE_MODULUS = 0", "RANGE_UNITS = km", f"START_TIME = {_utc(obs.et_s[sel].min())}",
+                  "RANGE_MODULUS = 0", *unit_meta, f"START_TIME = {first}",
                   f"STOP_TIME = {_utc(obs.et_s[sel].max())}",
                   "META_STOP", "DATA_START"]
+        if dsn:
+            lines.append(f"TRANSMIT_FREQ_1 = {first} {Decimal(repr(float(uplink_hz)))}")
         for k, t, v in zip(obs.kind[sel], obs.et_s[sel], obs.value[sel]):
-            lines.append(f"{'RANGE' if k == RANGE else 'DOPPLER_INTEGRATED'} = {_utc(t)} {_km(v)}")
+            if not dsn:
+                lines.append(f"{'RANGE' if k == RANGE else 'DOPPLER_INTEGRATED'} = {_utc(t)} {_km(v)}")
+            elif k == RANGE:
+                lines.append(f"RANGE = {_utc(t)} {_ru(v, uplink_hz)}")
+            else:
+                lines.append(f"RECEIVE_FREQ_1 = {_utc(t)} {_receive_hz(v, uplink_hz)}")
         lines += ["DATA_STOP", ""]
     if len(obs.dv_et_s):
         lines += ["META_START", "COMMENT slinav_opt extension: accelerometer delta-V, spacecraft frame, m/s,",
@@ -88,6 +148,8 @@ def read_tdm(path, stations, range_sigma_m: float, doppler_sigma_mps: float, dv_
     kinds, sts, ets, vals, pnums, dv_t, dv = [], [], [], [], [], [], []
     passes: list[Pass] = []
     meta: dict = {}
+    seg: dict = {}
+    ignored: dict = {}
     state = "header"
     count_s, sample_s = 60.0, 60.0
     last = {}
@@ -124,8 +186,6 @@ def read_tdm(path, stations, range_sigma_m: float, doppler_sigma_mps: float, dv_
             if p1 != SPACECRAFT and p1 not in known:
                 fail(i, f"unknown station {p1!r} (problem stations: {', '.join(sorted(known))})")
             if p1 != SPACECRAFT:
-                if meta.get("RANGE_UNITS", "km") != "km":
-                    fail(i, f"RANGE_UNITS must be km, got {meta['RANGE_UNITS']}")
                 if meta.get("TIMETAG_REF", "RECEIVE") != "RECEIVE":
                     fail(i, "TIMETAG_REF must be RECEIVE")
                 path_ids = [x.strip() for x in meta.get("PATH", "1,2,1").split(",")]
@@ -137,6 +197,7 @@ def read_tdm(path, stations, range_sigma_m: float, doppler_sigma_mps: float, dv_
                 if passes and seg_count_s != count_s:
                     fail(i, f"INTEGRATION_INTERVAL {seg_count_s:g} differs from the earlier segments' {count_s:g}")
                 count_s = seg_count_s
+                seg = _segment(meta, path_ids, count_s, lambda why: fail(i, why), lambda x: number(i, x))
                 passes.append(Pass(len(passes) + 1, p1, epoch(i, meta["START_TIME"]) if "START_TIME" in meta else math.nan,
                                    epoch(i, meta["STOP_TIME"]) if "STOP_TIME" in meta else math.nan))
             state = "meta_done"
@@ -179,8 +240,12 @@ def read_tdm(path, stations, range_sigma_m: float, doppler_sigma_mps: float, dv_
             meta[key] = value
         elif state == "data":
             parts = value.split()
-            if key not in ("RANGE", "DOPPLER_INTEGRATED"):
-                fail(i, f"unsupported data keyword {key}")
+            if key in IGNORED:
+                ignored[key] = ignored.get(key, 0) + 1
+                continue
+            if not (key in ("RANGE", "DOPPLER_INTEGRATED") or key.startswith(("RECEIVE_FREQ_", "TRANSMIT_FREQ_"))):
+                fail(i, f"{key}: not a data type the tool can use (two-way RANGE, DOPPLER_INTEGRATED, RECEIVE_FREQ_n "
+                        "with TRANSMIT_FREQ_n)")
             if meta.get("PARTICIPANT_1") == SPACECRAFT:
                 fail(i, f"{key} record in the spacecraft's segment (station records need PARTICIPANT_1 = a station)")
             if len(parts) != 2:
@@ -189,11 +254,15 @@ def read_tdm(path, stations, range_sigma_m: float, doppler_sigma_mps: float, dv_
             if t <= last.get(key, -math.inf):
                 fail(i, f"{key} epochs must increase strictly (unsorted or duplicate)")
             last[key] = t
-            kinds.append(RANGE if key == "RANGE" else DOPPLER)
-            sts.append(passes[-1].station)
-            ets.append(t)
             number(i, parts[1])
-            vals.append(_m(parts[1]))
+            if key.startswith("TRANSMIT_FREQ"):
+                _transmit_record(seg, key, Decimal(parts[1]), lambda why: fail(i, why))
+                continue
+            kind, si = _station_value(seg, key, Decimal(parts[1]), lambda why: fail(i, why))
+            kinds.append(kind)
+            sts.append(passes[-1].station)
+            ets.append(t + (seg["tag_shift_s"] if kind == DOPPLER else 0.0))
+            vals.append(si)
             pnums.append(passes[-1].number)
         elif state == "header":
             if key == "CCSDS_TDM_VERS" and value not in ("1.0", "2.0"):
@@ -215,4 +284,68 @@ def read_tdm(path, stations, range_sigma_m: float, doppler_sigma_mps: float, dv_
     sig = np.where(kind == RANGE, range_sigma_m, doppler_sigma_mps)
     return Observations(kind[order], np.array(sts, dtype=object)[order], et[order], np.array(vals)[order], sig[order],
                         np.array(pnums, dtype=int)[order], np.array(dv_t), np.array(dv).reshape(-1, 3),
-                        dv_sigma_mps if dv_t else None, count_s, sample_s, passes)
+                        dv_sigma_mps if dv_t else None, count_s, sample_s, passes, ignored)
+
+
+IGNORED = frozenset({"CARRIER_POWER", "PC_N0", "PR_N0", "PRESSURE", "RHUMIDITY", "TEMPERATURE", "TROPO_DRY", "TROPO_WET",
+                     "STEC"})  # signal-quality and meteorological/media records: no orbit information the tool uses
+
+
+def _segment(meta: dict, path_ids: list, count_s: float, fail, number) -> dict:
+    """The conversions a station segment's metadata set: units, turnaround, frequency offset, delays, tag shift."""
+    units = meta.get("RANGE_UNITS", "km")
+    if units not in ("km", "RU"):
+        fail(f"RANGE_UNITS = {units} is not supported (km or RU)")
+    if number(meta.get("RANGE_MODULUS", "0")) > 0:
+        fail("RANGE_MODULUS > 0: ambiguous ranges are not supported; resolve the ambiguity before estimation")
+    ref = meta.get("INTEGRATION_REF", "END")
+    if ref not in ("START", "MIDDLE", "END"):
+        fail(f"INTEGRATION_REF must be START, MIDDLE or END, got {ref}")
+    m2 = None
+    if "TURNAROUND_NUMERATOR" in meta or "TURNAROUND_DENOMINATOR" in meta:
+        num, den = number(meta.get("TURNAROUND_NUMERATOR", "nan")), number(meta.get("TURNAROUND_DENOMINATOR", "nan"))
+        if num <= 0 or den <= 0:
+            fail("TURNAROUND_NUMERATOR and TURNAROUND_DENOMINATOR must both be positive")
+        m2 = Decimal(meta["TURNAROUND_NUMERATOR"]) / Decimal(meta["TURNAROUND_DENOMINATOR"])
+    delay_s = 0.0
+    if meta.get("CORRECTIONS_APPLIED", "NO") != "YES":
+        for k in ("TRANSMIT_DELAY", "RECEIVE_DELAY"):
+            for n in sorted(set(path_ids)):
+                delay_s += number(meta.get(f"{k}_{n}", "0"))
+    return {"units": units, "m2": m2, "offset_hz": Decimal(meta.get("FREQ_OFFSET", "0")), "f_t": None,
+            "delay_m": 0.5 * SPEED_OF_LIGHT_MPS * delay_s, "tag_shift_s": {"START": count_s, "MIDDLE": count_s / 2}.get(ref, 0.0),
+            "transmitter": path_ids[0], "receiver": path_ids[-1]}
+
+
+def _transmit_record(seg: dict, key: str, value: Decimal, fail) -> None:
+    if key.startswith("TRANSMIT_FREQ_RATE_"):
+        if value != 0:
+            fail("a ramped uplink (TRANSMIT_FREQ_RATE != 0) is not modelled")
+        return
+    if key != f"TRANSMIT_FREQ_{seg['transmitter']}":
+        fail(f"{key}: the uplink is transmitted by participant {seg['transmitter']} (TRANSMIT_FREQ_{seg['transmitter']})")
+    f_t = value + seg["offset_hz"]
+    if seg["f_t"] is not None and f_t != seg["f_t"]:
+        fail("the uplink frequency changes inside the segment (steps and ramps are not modelled)")
+    seg["f_t"] = f_t
+
+
+def _station_value(seg: dict, key: str, value: Decimal, fail) -> tuple[int, float]:
+    """(kind, SI value) of a range or Doppler record: one-way-equivalent m, or range rate m/s."""
+    with localcontext() as ctx:
+        ctx.prec = _PREC
+        if key == "RANGE":
+            if seg["units"] == "km":
+                return RANGE, _m(str(value)) - seg["delay_m"]
+            if seg["f_t"] is None:
+                fail("RANGE in RU needs a TRANSMIT_FREQ record of the uplink before it")
+            si = float(value / _ru_per_m(seg["f_t"]))
+            return RANGE, si - seg["delay_m"]
+        if key == "DOPPLER_INTEGRATED":
+            return DOPPLER, _m(str(value))
+        if key != f"RECEIVE_FREQ_{seg['receiver']}":
+            fail(f"{key}: the downlink is received by participant {seg['receiver']} (RECEIVE_FREQ_{seg['receiver']})")
+        if seg["m2"] is None or seg["f_t"] is None:
+            fail("RECEIVE_FREQ needs TURNAROUND_NUMERATOR/DENOMINATOR and a TRANSMIT_FREQ record before it")
+        f_r = value + seg["offset_hz"]
+        return DOPPLER, float(_C / 2 * (1 - f_r / (seg["m2"] * seg["f_t"])))

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import algebra as al
+from . import media
 from .constants import GM_SHAPIRO_M3PS2, SPEED_OF_LIGHT_MPS, XBAND_TURNAROUND
 
 RANGE, DOPPLER = 0, 1
@@ -37,7 +38,7 @@ def noise_generator(seed: int, stream: str) -> np.random.Generator:
     return np.random.default_rng([seed, STREAMS[stream]])
 
 
-XBAND_UPLINK_HZ = 7188.65e6  # OSIRIS-REx X-band uplink (FACTS.md); downlink = 880/749 of it
+XBAND_UPLINK_HZ = 7188.65e6  # OSIRIS-REx X-band uplink (FACTS.md), the default of tracking.uplink_hz; downlink = 880/749 of it
 
 
 def doppler_hz_from_mps(range_rate_mps, uplink_hz: float = XBAND_UPLINK_HZ):
@@ -277,6 +278,7 @@ class Observations:
     doppler_count_s: float = 60.0
     dv_sample_s: float = 60.0
     passes: list[Pass] = field(default_factory=list)
+    ignored: dict = field(default_factory=dict)  # records read but not used, per TDM keyword
 
     def select(self, types=("range", "doppler", "accelerometer"), drop_passes=()) -> "Observations":
         keep = np.zeros(len(self.kind), dtype=bool)
@@ -326,6 +328,7 @@ def clean_observables(problem, eph, truth, passes: list[Pass], et_grid) -> Clean
     kinds, stations, ets, values, pnums, counts = [], [], [], [], [], []
     sc_position_rel = truth.position_rel_for(eph)
     model = light_time_model(problem)
+    med = media.media_model(problem)
     for p in passes:
         t = et_grid(p.start_s + trk.doppler_count_s, p.end_s, trk.cadence_s)
         t = t[eph.elevation_rad(p.station, t) > math.radians(trk.elevation_mask_deg)]
@@ -335,7 +338,9 @@ def clean_observables(problem, eph, truth, passes: list[Pass], et_grid) -> Clean
         kinds += [np.full(n, RANGE), np.full(n, DOPPLER)]
         stations += [np.full(n, p.station, dtype=object)] * 2
         ets += [t, t]
-        values += [lt_end.range_m, doppler_from_light_times(lt_end, lt_start, sc_position_rel, trk.doppler_count_s)]
+        values += [lt_end.range_m + media.range_correction_m(med, eph, p.station, lt_end),
+                   doppler_from_light_times(lt_end, lt_start, sc_position_rel, trk.doppler_count_s)
+                   + media.doppler_correction_mps(med, eph, p.station, lt_end, lt_start, trk.doppler_count_s)]
         pnums += [np.full(n, p.number)] * 2
         counts.append(n)
     acc = problem.accelerometer
@@ -350,7 +355,7 @@ def clean_key(problem) -> str:
     """What the noise-free observables depend on beyond the truth itself (the cache key of a truth's memo)."""
     trk, acc = problem.tracking, problem.accelerometer
     return repr((trk.elevation_mask_deg, trk.cadence_s, trk.doppler_count_s, acc.sample_s, acc.substeps,
-                 light_time_model(problem)))
+                 light_time_model(problem), media.media_model(problem)))
 
 
 def simulate(problem, run, eph, truth, passes: list[Pass], seed: int, et_grid) -> Observations:

@@ -84,13 +84,18 @@ class Truth:
         if self.schedule is not None:
             r = self.position(et_s)
             return self.schedule.dcm_sc_from_eme(et_s, r, self.eph.sun_from_bennu(et_s), self.eph.earth_from_bennu(et_s))
-        return np.array([_ck_dcm(t) for t in et_s])
+        return ck_attitude(et_s)
 
     def ng_sc(self, et_s, body_light_stride: int = 1) -> dict[str, np.ndarray]:
         """True non-gravitational accelerations in the spacecraft frame at any epochs (N, 3) each."""
         et_s = np.atleast_1d(et_s)
         return models.ng_accelerations_sc(self.models, self.position(et_s), self.eph.sun_from_bennu(et_s), self.attitude(et_s),
                                           body_light_stride=body_light_stride)
+
+
+def ck_attitude(et_s) -> np.ndarray:
+    """dcm_sc_from_eme (N, 3, 3) from the loaded CK and SCLK at any epochs (TruthError where it has none)."""
+    return np.array([_ck_dcm(float(t)) for t in np.atleast_1d(et_s)])
 
 
 def _ck_dcm(et_s: float) -> np.ndarray:

@@ -145,7 +145,7 @@ def test_tdm_round_trip_is_bit_exact(scen_a, problem_a, tmp_path):
     (lambda ls: [l.replace("PARTICIPANT_1 = DSS-", "PARTICIPANT_1 = DSS-9") for l in ls], "unknown station"),
     (lambda ls: _set_first_value(ls, "nan"), "finite"),
     (lambda ls: _set_first_value(ls, "inf"), "finite"),
-    (lambda ls: [l.replace("RANGE_UNITS = km", "RANGE_UNITS = RU") for l in ls], "RANGE_UNITS"),
+    (lambda ls: [l.replace("RANGE_UNITS = km", "RANGE_UNITS = m") for l in ls], "RANGE_UNITS"),
     (lambda ls: [l for l in ls if l != "DATA_STOP"][:-3], "ends inside"),
 ])
 def test_malformed_tdm_is_rejected_with_line(scen_a, problem_a, tmp_path, edit, reason):
