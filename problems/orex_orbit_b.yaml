@@ -41,7 +41,7 @@ attitude:
   imaging_sweeps_per_day: 0
   imaging_sweep_duration_s: 3600.0
   imaging_sweep_amplitude_deg: 15.0
-stations:                       # ITRF93, epoch 2003.0, DSN 810-005 module 301
+stations:                       # ITRF93, epoch 2003.0, DSN 810-005 module 301; add itrf93_velocity_mpy for plate motion (~1 m since 2003)
   - {name: DSS-14, itrf93_m: [-2353621.420, -4641341.472, 3677052.318]}
   - {name: DSS-25, itrf93_m: [-2355022.014, -4646953.204, 3669040.567]}
   - {name: DSS-26, itrf93_m: [-2354890.797, -4647166.328, 3668871.755]}

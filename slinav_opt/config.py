@@ -155,7 +155,10 @@ class Attitude(_Frozen):
 
 class Station(_Frozen):
     name: str
-    itrf93_m: Vec3
+    itrf93_m: Vec3 = Field(description="ITRF93 position at coordinate_epoch_utc")
+    itrf93_velocity_mpy: Vec3 = Field((0.0, 0.0, 0.0), description="plate motion, m per Julian year (DSN 810-005 "
+                                                                   "module 301 lists them); zero = fixed coordinates")
+    coordinate_epoch_utc: str = Field("2003-01-01T00:00:00", description="epoch of itrf93_m (810-005: 2003.0)")
 
 
 class Delays(_Frozen):
@@ -604,6 +607,7 @@ def load_problem(path: str | Path, overrides: dict | None = None) -> Problem:
 
 def _check_problem(problem: Problem, path: Path) -> Problem:
     dates = [("arc.start_utc", problem.arc.start_utc), ("arc.end_utc", problem.arc.end_utc)]
+    dates += [(f"stations.{i}.coordinate_epoch_utc", st.coordinate_epoch_utc) for i, st in enumerate(problem.stations)]
     if problem.bennu.ephemeris.osculating is not None:
         dates.append(("bennu.ephemeris.osculating.epoch_utc", problem.bennu.ephemeris.osculating.epoch_utc))
     for key, value in dates:

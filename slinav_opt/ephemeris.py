@@ -206,6 +206,9 @@ def bennu_builtin_heliocentric(osc, et_s: np.ndarray, bodies=(1, 2, 3, 4, 5, 6, 
     return Sampled(et_s, out[:, :3], out[:, 3:])
 
 
+JULIAN_YEAR_S = 365.25 * 86400.0
+
+
 @dataclass(frozen=True)
 class StationTrack:
     """A DSN station about the Earth centre in EME2000, with its local vertical."""
@@ -225,9 +228,11 @@ def station_tracks(stations, et_s: np.ndarray) -> dict[str, StationTrack]:
         r_itrf = np.array(st.itrf93_m)
         lat, lon, _ = frames.geodetic_from_itrf(r_itrf)
         up_itrf = np.asarray(frames.dcm_enu_from_itrf(lat, lon))[2]
-        s6 = np.concatenate([r_itrf, np.zeros(3)])
+        v_itrf = np.array(st.itrf93_velocity_mpy) / JULIAN_YEAR_S  # plate motion from the coordinates' epoch
+        years_s = np.asarray(et_s) - et_from_utc(st.coordinate_epoch_utc)
+        s6 = np.hstack([r_itrf + years_s[:, None] * v_itrf, np.broadcast_to(v_itrf, (len(years_s), 3))])
         u6 = np.concatenate([up_itrf, np.zeros(3)])
-        st_eme = xforms @ s6
+        st_eme = np.einsum("nij,nj->ni", xforms, s6)
         up_eme = xforms @ u6
         tracks[st.name] = StationTrack(
             st.name, r_itrf, Sampled(et_s, st_eme[:, :3], st_eme[:, 3:]), Sampled(et_s, up_eme[:, :3], up_eme[:, 3:])

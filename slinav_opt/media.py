@@ -26,7 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constants import EARTH_EQUATORIAL_RADIUS_M, EARTH_FLATTENING, SPEED_OF_LIGHT_MPS
+from . import frames
+from .constants import EARTH_EQUATORIAL_RADIUS_M, SPEED_OF_LIGHT_MPS
 
 IONO_SHELL_HEIGHT_M = 350e3
 IONO_M_PER_TECU_HZ2 = 40.3e16  # group delay (m) of 1 TEC unit (1e16 e/m^2) at 1 Hz
@@ -53,11 +54,9 @@ def range_units_per_m(uplink_hz: float) -> float:
 
 
 def geodetic(itrf93_m) -> tuple[float, float]:
-    """(geodetic latitude rad, height m) of a station on the WGS-84 ellipsoid."""
-    import spiceypy as sp
-
-    _, lat, alt_km = sp.recgeo(np.asarray(itrf93_m, dtype=float) / 1e3, EARTH_EQUATORIAL_RADIUS_M / 1e3, EARTH_FLATTENING)
-    return lat, alt_km * 1e3
+    """(geodetic latitude rad, height m) of a station on the reference ellipsoid."""
+    lat, _, height = frames.geodetic_from_itrf(itrf93_m)
+    return lat, height
 
 
 def zenith_delays_m(lat_rad: float, height_m: float, humidity: float = 0.5) -> tuple[float, float]:

@@ -262,3 +262,18 @@ def test_run_command_without_a_truth_writes_no_truth_products(problem_a, twin_a,
     assert "no truth" in capsys.readouterr().out
     x = np.load(out / "estimate.npz")["x"]
     assert np.linalg.norm(x[:, :3] - est.x[:, :3], axis=1).max() < 1e-3
+
+
+def test_station_plate_motion_from_the_coordinate_epoch(problem_a):
+    from slinav_opt import ephemeris
+    import spiceypy as sp
+
+    st = problem_a.stations[5]
+    moving = st.model_copy(update={"itrf93_velocity_mpy": (-0.04, 0.0, 0.05)})
+    et = ephemeris.et_from_utc("2019-02-08T00:00:00") + np.array([0.0, 86400.0])
+    fixed, moved = ephemeris.station_tracks([st], et)[st.name], ephemeris.station_tracks([moving], et)[st.name]
+    years = (et - ephemeris.et_from_utc("2003-01-01T00:00:00")) / ephemeris.JULIAN_YEAR_S
+    for k, t in enumerate(et):
+        shift = sp.pxform("ITRF93", "J2000", float(t)) @ (np.array([-0.04, 0.0, 0.05]) * years[k])
+        np.testing.assert_allclose(moved.state.pos(t) - fixed.state.pos(t), shift, atol=1e-6)
+    assert 1.0 < np.linalg.norm(shift) < 1.1  # 16 years of 6.4 cm/yr
