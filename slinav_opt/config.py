@@ -661,14 +661,18 @@ class Study(_Frozen):
 
     base: str = Field(description="run file, relative to the study file")
     profiles: Annotated[int, Field(ge=1, le=10000)] = 10
-    axes: dict[str, tuple[object, ...] | dict[str, dict[str, object]]] = {}
+    axes: dict[str, tuple[object, ...] | dict[Literal["scale"], tuple[PositiveFloat, ...]] | dict[str, dict[str, object]]] = {}
+    pairs: dict[str, object] = Field(
+        {}, description="axis -> its nominal value: cells move at most two of these axes away from nominal at once "
+                        "(every pair on its full grid, the others at nominal), instead of the full product")
     variants: dict[str, dict[str, object]] = {}
     hours: Annotated[float, Field(gt=0)] | None = Field(None, description="limit every run to the first HOURS of its arc")
     notes: str = Field("", description="markdown the report prints under 'Reading the numbers': the authors' reading "
                                         "of the results, kept with the study so that the report stays regenerated")
-    report: Literal["none", "table6", "budget", "estimators"] = Field(
+    report: Literal["none", "table6", "budget", "estimators", "weighting"] = Field(
         "none", description="extra tables and figures: table6 (our cells beside the paper's Table 6), "
-                            "budget (each variant against the one named baseline), estimators (side by side per cell)"
+                            "budget (each variant against the one named baseline), estimators (side by side per cell), "
+                            "weighting (heat maps of RMS and NEES over every pair of the pairs axes)"
     )
     source_dir: str = ""
 
@@ -679,7 +683,29 @@ class Study(_Frozen):
                 raise ValueError(f"axis {k!r} has no values")
             if k in ("seed", "source_dir"):
                 raise ValueError(f"axis {k!r}: seeds come from 'profiles'")
+        for k, nominal in self.pairs.items():
+            if k not in self.axes:
+                raise ValueError(f"pairs.{k}: not an axis of the study (axes: {', '.join(self.axes)})")
+            if nominal not in axis_values(self.axes[k]):
+                raise ValueError(f"pairs.{k}: nominal {nominal!r} is not one of the axis values")
+        if self.report == "weighting" and len(self.pairs) < 2:
+            raise ValueError("report weighting needs at least two pairs axes")
         return self
+
+
+def axis_values(spec) -> list:
+    """The labels of an axis: its values, the names of its overlays, or its scale factors."""
+    if isinstance(spec, dict):
+        return list(spec["scale"]) if set(spec) == {"scale"} else list(spec)
+    return list(spec)
+
+
+def _dig(data: dict, key: str):
+    for part in key.split("."):
+        if not isinstance(data, dict) or part not in data:
+            return None
+        data = data[part]
+    return data
 
 
 PATH_KEYS = ("problem", "observations_tdm")
@@ -719,12 +745,23 @@ def load_study(path: str | Path):
     names = list(study.axes)
     cells = []
     for vname, overlay in variants.items():
-        for combo in itertools.product(*(study.axes[k] for k in names)):
+        for combo in itertools.product(*(axis_values(study.axes[k]) for k in names)):
+            if sum(study.pairs[k] != v for k, v in zip(names, combo) if k in study.pairs) > 2:
+                continue
             data = merge(base, _absolute_paths(overlay, folder))
+            scales = []
             for key, value in zip(names, combo):
                 named = study.axes[key]
+                if isinstance(named, dict) and set(named) == {"scale"}:
+                    scales.append((key, value))
+                    continue
                 layer = named[value] if isinstance(named, dict) else _dotted(key, value)
                 data = merge(data, _absolute_paths(layer, folder))
+            for key, factor in scales:  # after every other layer: a factor on the cell's own value
+                current = _dig(data, key)
+                if not isinstance(current, (int, float)) or isinstance(current, bool):
+                    raise ConfigError(f"{path}: axes.{key}: a scale axis needs a number there, the cell has {current!r}")
+                data = merge(data, _dotted(key, float(current) * factor))
             if study.hours is not None:
                 data["arc_duration_h"] = study.hours
             where = f"variants.{vname}" if vname else "axes"
@@ -734,6 +771,7 @@ def load_study(path: str | Path):
                 run, problem = resolve_run(run, base_path)
             except ConfigError as exc:
                 raise ConfigError(f"{path}: {where} ({label}): {exc}") from None
-            labels = {"variant": vname, **dict(zip(names, combo))}
+            scaled = {k for k, _ in scales}
+            labels = {"variant": vname, **{k: f"x{v:g}" if k in scaled else v for k, v in zip(names, combo)}}
             cells.append((labels, run, problem))
     return study, cells

@@ -17,6 +17,7 @@ w_sc_mps2 (3), then the estimated parameters.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -196,6 +197,20 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
     return ODProblem(et_nodes, h, step, env, x_ref, x0_prior, sigma0,
                      np.full(3, run.process_noise_sigma_mps2), gm_nom, sig, est, con, blocks,
                      {"x0_true": x0_true, "filter_models": filt, "ngbar_sc": ngbar, "scenario": scen})
+
+
+def reweighted(prob: ODProblem, built_for, run) -> ODProblem:
+    """The OD problem of `run` from one built for `built_for`, when they differ only in weights and process noise.
+
+    Everything else (reference, light time, linearizers in info) is shared;
+    the blocks are new objects, so edit flags never leak between runs.
+    """
+    w0, w1 = built_for.weights, run.weights
+    if w0 == w1 and built_for.process_noise_sigma_mps2 == run.process_noise_sigma_mps2:
+        return prob
+    blocks = [dataclasses.replace(b, sigma=b.sigma * (getattr(w1, b.name) / getattr(w0, b.name)), active=None,
+                                  sigma_scale=None) for b in prob.blocks]
+    return dataclasses.replace(prob, blocks=blocks, sigma_w=np.full(3, run.process_noise_sigma_mps2))
 
 
 def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes) -> list[MeasBlock]:

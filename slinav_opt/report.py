@@ -417,11 +417,13 @@ def format_cells(cells: list[dict]) -> str:
 
 
 def write_study_extras(out, study, specs, records, cells) -> None:
-    """The study's own report (study.report): table6, budget or estimators; nothing for 'none'."""
+    """The study's own report (study.report): table6, budget, estimators or weighting; nothing for 'none'."""
     from . import studyreport
 
+    from . import sensitivity
+
     writer = {"table6": studyreport.table6, "budget": studyreport.budget,
-              "estimators": studyreport.estimators}.get(study.report)
+              "estimators": studyreport.estimators, "weighting": sensitivity.weighting}.get(study.report)
     if writer is not None:
         for name, content in writer(out, study, specs, records, cells).items():
             if isinstance(content, str):

@@ -35,10 +35,14 @@ RUN_COLUMNS = ("status", "converged", "rms_r_m", "rms_t_m", "rms_n_m", "nees_mea
                "solve_time_s")
 
 
+ESTIMATOR_SIDE = ("estimator", "weights", "process_noise_sigma_mps2")  # what one OD problem can serve without a rebuild
+GROUP_SIZE_MAX = 16  # runs per unit of work: what a crash can lose, against one scenario build per unit
+
+
 @dataclass(frozen=True)
 class RunSpec:
     run_id: str
-    group_id: str  # runs of one group differ only in the estimator
+    group_id: str  # runs of one group differ only in the estimator, the weights and the process noise
     labels: dict  # variant, axis values, seed
     run: config.Run
     problem: config.Problem
@@ -49,7 +53,8 @@ def _identity(run: config.Run, problem: config.Problem, with_estimator: bool = T
     for k in ("source_dir", "problem"):
         r.pop(k)
     if not with_estimator:
-        r.pop("estimator")
+        for k in ESTIMATOR_SIDE:
+            r.pop(k)
     p = problem.model_dump(mode="json")
     p.pop("source_dir")
     files = [cache.file_digest(problem.resolve(problem.bennu.gravity_file))]
@@ -76,11 +81,12 @@ def expand(study_path, profiles: int | None = None, hours: float | None = None):
     return study, specs
 
 
-def groups(specs: list[RunSpec]) -> list[list[RunSpec]]:
+def groups(specs: list[RunSpec], size: int = GROUP_SIZE_MAX) -> list[list[RunSpec]]:
+    """Runs sharing a scenario and OD problem, in units of at most `size` runs."""
     out: dict[str, list[RunSpec]] = {}
     for s in specs:
         out.setdefault(s.group_id, []).append(s)
-    return list(out.values())
+    return [g[i:i + size] for g in out.values() for i in range(0, len(g), size)]
 
 
 # ----------------------------------------------------------- execution --
@@ -97,11 +103,11 @@ def prepare_truth(spec: RunSpec, cache_dir: str | None) -> str:
 
 
 def run_group(specs: list[RunSpec], cache_dir: str | None = None) -> list[tuple[dict, dict]]:
-    """Execute a group (one scenario, several estimators): a (record, series) pair per run.
+    """Execute a group (one scenario and OD problem; estimators, weights, process noise vary): a (record, series) per run.
 
     Never raises for a failing run: the record says status 'failed' and why.
     """
-    from . import runner
+    from . import odproblem, runner
 
     if cache_dir:
         os.environ["SLINAV_CACHE"] = cache_dir
@@ -113,10 +119,11 @@ def run_group(specs: list[RunSpec], cache_dir: str | None = None) -> list[tuple[
         reason = _reason(exc)
         return [(_record(s, "failed", reason, None, time.perf_counter() - t0), {}) for s in specs]
     prep_s = time.perf_counter() - t0
+    base = specs[0].run
     for s in specs:
         t = time.perf_counter()
         try:
-            est = runner.solve(prob, s.run, s.run.estimator)
+            est = runner.solve(odproblem.reweighted(prob, base, s.run), s.run, s.run.estimator)
             summary, score = runner.summarize(est, sc)
             rec = _record(s, summary["status"], summary["reason"], summary, time.perf_counter() - t, prep_s)
             out.append((rec, runner.series(est, sc, score)))

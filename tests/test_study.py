@@ -154,3 +154,40 @@ def test_study_on_a_local_dask_cluster_with_two_workers(tmp_path, capsys):
     a, b = numbers(out), numbers(serial)
     assert len(a) == 8 and [x[:4] for x in a] == [x[:4] for x in b]
     np.testing.assert_allclose([x[4:] for x in a], [x[4:] for x in b], rtol=1e-9)
+
+
+def test_pairs_design_and_scale_axes(tmp_path):
+    knobs = {"weights.range": [0.1, 1.0, 10.0], "weights.doppler": [0.1, 1.0, 10.0],
+             "process_noise_sigma_mps2": {"scale": [0.1, 1.0, 10.0]}}
+    path = _study(tmp_path, profiles=1, axes={"estimator": ["batch", "ckf"], **knobs},
+                  pairs={"weights.range": 1.0, "weights.doppler": 1.0, "process_noise_sigma_mps2": 1.0})
+    st, specs = study.expand(path)
+    # per estimator: every pair on its 3 x 3 grid, the third knob at nominal: 27 - 8 (all three off nominal) = 19
+    assert len(specs) == 2 * 19
+    pn = {s.labels["process_noise_sigma_mps2"]: s.run.process_noise_sigma_mps2 for s in specs}
+    assert pn == {"x0.1": pytest.approx(1e-9), "x1": pytest.approx(1e-8), "x10": pytest.approx(1e-7)}  # base 1e-8
+    # weights and process noise do not need a new OD problem: one group (one scenario) per profile
+    assert len({s.group_id for s in specs}) == 1
+    assert all(len(g) <= study.GROUP_SIZE_MAX for g in study.groups(specs))
+    bad = _study(tmp_path, "bad.yaml", axes=knobs, pairs={"weights.range": 3.0})
+    with pytest.raises(ConfigError, match="nominal 3.0"):
+        study.expand(bad)
+
+
+def test_reweighted_problem_equals_a_fresh_build(problem_a, tmp_path):
+    from slinav_opt import odproblem, runner
+    from slinav_opt.config import load_run
+
+    run, problem = load_run(ROOT / "configs" / "orbit_a_batch.yaml")
+    run = run.model_copy(update={"arc_duration_h": HOURS})
+    other = run.model_copy(update={"weights": run.weights.model_copy(update={"range": 3.0, "accelerometer": 0.5}),
+                                   "process_noise_sigma_mps2": 3e-9})
+    sc, prob = runner.prepare(problem, run)
+    fresh = odproblem.build(scenario.build(problem, other))
+    derived = odproblem.reweighted(prob, run, other)
+    for a, b in zip(derived.blocks, fresh.blocks):
+        np.testing.assert_allclose(a.sigma, b.sigma, rtol=1e-14)
+    np.testing.assert_array_equal(derived.sigma_w, fresh.sigma_w)
+    e1, e2 = runner.solve(derived, other, "batch"), runner.solve(fresh, other, "batch")
+    assert np.abs(e1.x[:, :3] - e2.x[:, :3]).max() < 1e-6
+    assert odproblem.reweighted(prob, run, run) is prob

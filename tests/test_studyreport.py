@@ -49,3 +49,38 @@ def test_budget_contributions():
     assert r["item"] == "a" and r["delta_r_m"] == 2.0 and r["delta_t_m"] == 0.0 and r["delta_n_m"] == -0.5
     assert r["quadrature_r_m"] == pytest.approx(4.0)  # sqrt(25 - 9)
     assert r["quadrature_n_m"] == 0.0
+
+
+def test_weighting_grids_band_and_best_settings(tmp_path):
+    from slinav_opt import sensitivity
+
+    lo, hi = sensitivity.nees_band(10)
+    assert (lo, hi) == (pytest.approx(16.791 / 10, abs=1e-3), pytest.approx(46.979 / 10, abs=1e-3))  # chi2(30) / 10
+    axes = {"estimator": ["batch"], "weights.range": [0.1, 1.0, 10.0], "weights.doppler": [0.1, 1.0, 10.0],
+            "process_noise_sigma_mps2": {"scale": [0.1, 1.0, 10.0]}}
+    study = SimpleNamespace(axes=axes, pairs={"weights.range": 1.0, "weights.doppler": 1.0, "process_noise_sigma_mps2": 1.0},
+                            variants={}, profiles=10, notes="")
+    cells = []
+    for wr in (0.1, 1.0, 10.0):
+        for wd in (0.1, 1.0, 10.0):
+            for pn in ("x0.1", "x1", "x10"):
+                if sum((wr != 1.0, wd != 1.0, pn != "x1")) > 2:
+                    continue
+                # RMS grows with the Doppler weight; NEES = 3 only at the nominal process noise
+                cells.append({"estimator": "batch", "weights.range": wr, "weights.doppler": wd,
+                              "process_noise_sigma_mps2": pn, "rms_r_m": wd, "rms_t_m": 0.0, "rms_n_m": 0.0,
+                              "nees_mean": 3.0 if pn == "x1" else 30.0, "within_3sigma_fraction": 0.99,
+                              "n_runs": 10, "n_failed": 0})
+    g = sensitivity.grids(study, cells)
+    pairs = g["groups"][("batch",)]
+    assert set(pairs) == {("weights.range", "weights.doppler"), ("weights.range", "process_noise_sigma_mps2"),
+                          ("weights.doppler", "process_noise_sigma_mps2")}
+    va, vb, grid = pairs[("weights.range", "process_noise_sigma_mps2")]
+    assert vb == ["x0.1", "x1", "x10"]
+    assert [m["consistent"] for m in grid[0]] == [False, True, False]
+    files = sensitivity.weighting(tmp_path, study, [], {}, cells)
+    best = {r["which"]: r for r in files["best.csv"]}
+    assert best["best RMS"]["weights.doppler"] == 0.1 and best["best RMS"]["rms_m"] == 0.1
+    assert best["best consistent"]["process_noise_sigma_mps2"] == "x1"
+    assert best["nominal"]["rms_m"] == 1.0
+    assert {"rms_batch.png", "nees_batch.png", "weighting.md"} <= set(files)
