@@ -13,4 +13,4 @@ axes:
   estimator: [batch, ckf, ckf+smoother]
 variants:
   estimated:
-    batch: {estimate: [gm, srp_scale], consider: []}
+    parameters: {gm: {mode: estimated}, srp_scale: {mode: estimated}}

@@ -13,9 +13,9 @@ axes:
   estimator: [batch, ckf]
 variants:
   study:                              # the filter as the paper describes it: Gm 0.15 % off, not estimated
-    batch: {estimate: [], consider: [gm]}   # Gm's 0.15 % a priori sigma considered in the covariance
+    parameters: {gm: {mode: considered}, srp_scale: {mode: fixed}}   # Gm's 0.15 % a priori sigma considered in the covariance
   estimated:                          # Gm and the SRP scale estimated, as the shipped run files
-    batch: {estimate: [gm, srp_scale], consider: []}
+    parameters: {gm: {mode: estimated}, srp_scale: {mode: estimated}}
 notes: |
   **Why our cuts from DSN only are larger than the paper's.** Without an accelerometer our errors are set by the
   truth's spacecraft thermal recoil (30 % of the absorbed power re-radiated asymmetrically), which the filter does

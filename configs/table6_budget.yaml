@@ -11,18 +11,18 @@ axes:
     B: {problem: ../problems/orex_orbit_b.yaml, process_noise_sigma_mps2: 5.0e-9}
   accelerometer_sigma_mps2: [null, 1.0e-9]
 variants:                 # the filter as the paper describes it in every variant (Gm not estimated, considered)
-  baseline:         {estimator: ckf, batch: {estimate: [], consider: [gm]}}
-  sh_16x16:         {estimator: ckf, batch: {estimate: [], consider: [gm]}, problem_overrides: {truth: {gravity_degree: 3}}}
-  gm_error:         {estimator: ckf, batch: {estimate: [], consider: [gm]}, problem_overrides: {filter: {gm_relative_offset: 0.0}}}
-  self_shadowing:   {estimator: ckf, batch: {estimate: [], consider: [gm]}, problem_overrides: {truth: {srp: {self_shadowing: false}}}}
-  dish_bounce:      {estimator: ckf, batch: {estimate: [], consider: [gm]}, problem_overrides: {truth: {srp: {single_bounce: false}}}}
-  perturbed_optics: {estimator: ckf, batch: {estimate: [], consider: [gm]}, problem_overrides: {truth: {srp: {optical_perturbation_rel: 0.0}}}}
-  dish_facets:      {estimator: ckf, batch: {estimate: [], consider: [gm]}, problem_overrides: {truth: {srp: {dish_facets_rings: 4, dish_facets_sectors: 8}}}}
-  thermal_recoil:   {estimator: ckf, batch: {estimate: [], consider: [gm]}, problem_overrides: {truth: {thermal: {enabled: false}}}}
-  albedo_ir_facets: {estimator: ckf, batch: {estimate: [], consider: [gm]}, problem_overrides: {truth: {body_facets: 48}}}
+  baseline:         {estimator: ckf, parameters: {gm: {mode: considered}, srp_scale: {mode: fixed}}}
+  sh_16x16:         {estimator: ckf, parameters: {gm: {mode: considered}, srp_scale: {mode: fixed}}, problem_overrides: {truth: {gravity_degree: 3}}}
+  gm_error:         {estimator: ckf, parameters: {gm: {mode: considered}, srp_scale: {mode: fixed}}, problem_overrides: {filter: {gm_relative_offset: 0.0}}}
+  self_shadowing:   {estimator: ckf, parameters: {gm: {mode: considered}, srp_scale: {mode: fixed}}, problem_overrides: {truth: {srp: {self_shadowing: false}}}}
+  dish_bounce:      {estimator: ckf, parameters: {gm: {mode: considered}, srp_scale: {mode: fixed}}, problem_overrides: {truth: {srp: {single_bounce: false}}}}
+  perturbed_optics: {estimator: ckf, parameters: {gm: {mode: considered}, srp_scale: {mode: fixed}}, problem_overrides: {truth: {srp: {optical_perturbation_rel: 0.0}}}}
+  dish_facets:      {estimator: ckf, parameters: {gm: {mode: considered}, srp_scale: {mode: fixed}}, problem_overrides: {truth: {srp: {dish_facets_rings: 4, dish_facets_sectors: 8}}}}
+  thermal_recoil:   {estimator: ckf, parameters: {gm: {mode: considered}, srp_scale: {mode: fixed}}, problem_overrides: {truth: {thermal: {enabled: false}}}}
+  albedo_ir_facets: {estimator: ckf, parameters: {gm: {mode: considered}, srp_scale: {mode: fixed}}, problem_overrides: {truth: {body_facets: 48}}}
   all_equal:                          # every refinement off at once: what is left is noise and process noise
     estimator: ckf
-    batch: {estimate: [], consider: [gm]}
+    parameters: {gm: {mode: considered}, srp_scale: {mode: fixed}}
     problem_overrides:
       filter: {gm_relative_offset: 0.0}
       truth:

@@ -16,7 +16,7 @@ Decision variables, interleaved per interval so the KKT matrix is banded
 
     x_k = x_ref_k + sigma0 * zeta_k      node state (m, m/s), scaled by the a priori sigmas
     w_k = sigma_w * omega_k              stochastic acceleration of interval k (spacecraft frame)
-    p   = sigma_p * pi                   estimated global parameters (odproblem.PARAMS)
+    p   = sigma_p * pi                   estimated global parameters (ODProblem.param_names)
 
 Constraints: (x_{k+1} - step(x_k, w_k, p)) / sigma0 = 0. Cost: half the sum of
 squares of the whitened a priori, process-noise and measurement residuals.
@@ -62,15 +62,18 @@ def build_nlp(prob: odproblem.ODProblem):
     s0 = ca.DM(prob.sigma0)
     X = ca.DM(prob.x_ref.T) + zeta * ca.repmat(s0, 1, n + 1)
     W = omega * ca.repmat(ca.DM(prob.sigma_w), 1, n)
-    sel = np.zeros((5, ne))
+    sel = np.zeros((prob.n_params, ne))
     for j, i in enumerate(prob.estimated):
         sel[i, j] = 1.0
-    p_full = ca.mtimes(ca.DM(sel), pi * ca.DM(prob.param_sigma[list(prob.estimated)])) if ne else ca.DM.zeros(5)
+    fixed = prob.p_prior.copy()
+    fixed[list(prob.estimated)] = 0.0  # parameters not estimated stay at their a priori values
+    p_full = ca.DM(fixed) + (ca.mtimes(ca.DM(sel), pi * ca.DM(prob.param_sigma[list(prob.estimated)])) if ne else 0)
     step = prob.step_full().map(n, "serial")
     g = (X[:, 1:] - step(X[:, :-1], W, ca.DM(prob.env.T), p_full)) / ca.repmat(s0, 1, n)
     m_total = sum(b.obs.size for b in prob.blocks)
     wts = ca.MX.sym("weights", m_total)
-    res = [(X[:, 0] - ca.DM(prob.x0_prior)) / s0, ca.vec(omega), pi]
+    res = [(X[:, 0] - ca.DM(prob.x0_prior)) / s0, ca.vec(omega),
+           pi - ca.DM(prob.p_prior[list(prob.estimated)] / prob.param_sigma[list(prob.estimated)])]
     off = 0
     for blk in prob.blocks:
         m, d = blk.obs.shape
@@ -207,7 +210,7 @@ def _merit(prob, lin):
     est = list(prob.estimated)
     c = np.sum(((lin.x[0] - prob.x0_prior) / prob.sigma0) ** 2) + np.sum((lin.w / prob.sigma_w) ** 2)
     if est:
-        c += np.sum((lin.p[est] / prob.param_sigma[est]) ** 2)
+        c += np.sum(((lin.p[est] - prob.p_prior[est]) / prob.param_sigma[est]) ** 2)
     for _index, resid, _hx, _hw, _hp, sigma, active in lin.rows:
         c += np.sum((resid[active] / sigma[active]) ** 2)
     cost = 0.5 * float(c)
@@ -223,7 +226,7 @@ def _gauss_newton(prob, x, w, p, max_iter, say):
         interrupt.check()
         step = chain.run(lin, prob, smooth=True).mean
         dx, dw = step[:, :6], step[:-1, 6:9]
-        dp = np.zeros(len(odproblem.PARAMS))
+        dp = np.zeros(prob.n_params)
         if est:
             dp[est] = step[-1, 9:]
         alpha = 1.0
@@ -251,7 +254,7 @@ def _solve_gn(prob: odproblem.ODProblem, settings, progress=None, edit_sigma=Non
     n = prob.n_intervals
     odproblem.linearizers(prob)  # the step and measurement Jacobian Functions, built once
     build_s = time.perf_counter() - t0
-    x, w, p = prob.x_ref.copy(), np.zeros((n, 3)), np.zeros(len(odproblem.PARAMS))
+    x, w, p = prob.x_ref.copy(), np.zeros((n, 3)), prob.p_prior.copy()
     iters, rounds = 0, 1 + (3 if settings.huber_sigma else 0) + (3 if edit_sigma else 0)
     t = time.perf_counter()
     for rnd in range(rounds):

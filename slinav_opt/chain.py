@@ -44,7 +44,7 @@ class ChainResult:
 
 def _rows(lin, est_idx, n):
     """All active measurement rows sorted by node: node, H (R, n), residual, sigma, partials w.r.t. all
-    five parameters (R, 5), and where each row came from (block, measurement, component)."""
+    global parameters (R, n_params), and where each row came from (block, measurement, component)."""
     nodes, hs, ys, sig, hp_all, origin = [], [], [], [], [], []
     for b, (index, resid, Hx, Hw, Hp, sigma, active) in enumerate(lin.rows):
         act = np.flatnonzero(active)
@@ -61,7 +61,7 @@ def _rows(lin, est_idx, n):
             hp_all.append(Hp[act, c, :])
             origin.append(np.column_stack([np.full(len(act), b), act, np.full(len(act), c)]))
     if not nodes:
-        return (np.zeros(0, np.int64), np.zeros((0, n)), np.zeros(0), np.zeros(0), np.zeros((0, 5)),
+        return (np.zeros(0, np.int64), np.zeros((0, n)), np.zeros(0), np.zeros(0), np.zeros((0, len(lin.p))),
                 np.zeros((0, 3), np.int64))
     nodes = np.concatenate(nodes)
     order = np.argsort(nodes, kind="stable")
@@ -87,7 +87,7 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
     m0[:6] = prob.x0_prior - lin.x[0]
     m0[6:9] = -lin.w[0] if N > 0 else 0.0
     if ne:
-        m0[9:] = -lin.p[est]
+        m0[9:] = prob.p_prior[est] - lin.p[est]
     P0 = np.zeros((n, n))
     P0[:6, :6] = np.diag(prob.sigma0**2)
     P0[6:9, 6:9] = np.diag(q)

@@ -320,16 +320,45 @@ class BatchSettings(_Frozen):
     max_iter: Annotated[int, Field(ge=1, le=1000)] = 50
     tol: PositiveFloat = 1e-8
     linear_solver: Literal["mumps", "ma27", "ma57", "ma97"] = "mumps"
-    estimate: tuple[Literal["gm", "srp_scale", "accel_bias"], ...] = ()
-    consider: tuple[Literal["gm", "srp_scale", "accel_bias"], ...] = ()
-    srp_scale_sigma: PositiveFloat = 0.1
-    accel_bias_sigma_mps2: PositiveFloat = 1e-8
     huber_sigma: Annotated[float, Field(gt=0)] | None = Field(
         None, description="Huber loss threshold (sigmas), iteratively reweighted; editing (edit_sigma) still applies")
     print_level: Annotated[int, Field(ge=0, le=12)] = 0
     refresh_inputs: Annotated[int, Field(ge=0, le=5)] = Field(
         0, description="re-solves with albedo/IR and light-time geometry re-evaluated along the solution (cm-level effects)"
     )
+
+
+GRAVITY_COEFFICIENT = __import__("re").compile(r"^([cs])([2-4])([0-4])$")
+PARAMETER_UNITS = {"gm": "relative", "srp_scale": "relative", "accel_bias": "m/s^2 per axis",
+                   "gravity": "normalized coefficient"}
+
+
+def parameter_kind(name: str) -> str | None:
+    """gm, srp_scale, accel_bias, or gravity for c20 .. s44 (degree 2-4, m <= n, S only for m >= 1); None if unknown."""
+    if name in ("gm", "srp_scale", "accel_bias"):
+        return name
+    m = GRAVITY_COEFFICIENT.match(name)
+    if m and int(m.group(3)) <= int(m.group(2)) and not (m.group(1) == "s" and m.group(3) == "0"):
+        return "gravity"
+    return None
+
+
+class Parameter(_Frozen):
+    """A global parameter of both estimators: estimated, considered (its a priori uncertainty is carried into the
+    covariance, the value is not adjusted) or fixed (at its filter value)."""
+
+    mode: Literal["estimated", "considered", "fixed"] = "estimated"
+    a_priori_error: Literal["none", "drawn"] = Field(
+        "none", description="drawn: the filter's a priori value is off by sigma x N(0, 1), drawn per profile (a "
+                            "Monte Carlo of the a priori uncertainty, so normalized errors mean something for "
+                            "parameters the data hardly see)")
+    sigma: PositiveFloat | None = Field(
+        None, description="a priori 1-sigma in the parameter's unit (gm and srp_scale relative, accel_bias m/s^2, "
+                          "gravity coefficients normalized); defaults: gm the problem's filter.gm_relative_sigma, "
+                          "srp_scale 0.1, accel_bias 1e-8, coefficients 0.01")
+
+
+DEFAULT_PARAMETER_SIGMA = {"srp_scale": 0.1, "accel_bias": 1e-8, "gravity": 0.01}
 
 
 class CkfSettings(_Frozen):
@@ -407,12 +436,23 @@ class Run(_Frozen):
         None, description="runs without a truth: attitude from this CK (default: the problem's attitude profile "
                           "along the reference trajectory)")
     arc_duration_h: Annotated[float, Field(gt=0)] | None = Field(None, description="truncate the arc (tests, quick looks)")
+    parameters: dict[str, Parameter] = Field(
+        {}, description="global parameters by name: gm, srp_scale, accel_bias, c20 .. s44 (normalized SH "
+                        "coefficients of degree 2-4); a name not listed is fixed at its filter value")
     batch: BatchSettings = BatchSettings()
     ckf: CkfSettings = CkfSettings()
     problem_overrides: dict[str, object] = Field(
         {}, description="keys of the problem file replaced for this run (nested mappings merge), e.g. {truth: {gravity_degree: 3}}"
     )
     source_dir: str = ""
+
+    @model_validator(mode="after")
+    def _parameter_names(self):
+        for name in self.parameters:
+            if parameter_kind(name) is None:
+                raise ValueError(f"parameters.{name}: unknown parameter (gm, srp_scale, accel_bias, or a normalized "
+                                 "gravity coefficient c20, c21, s21, c22, s22, ... up to s44)")
+        return self
 
     @model_validator(mode="after")
     def _attitude_source(self):
@@ -472,9 +512,15 @@ def _fields_at(model: type[BaseModel], loc: tuple) -> list[str]:
     return [f for f in model.model_fields if f != "source_dir"]
 
 
+_TO_PARAMETERS = ("use the top-level parameters section, one entry per parameter with its mode and sigma, e.g. "
+                  "parameters: {gm: {mode: estimated}, srp_scale: {mode: considered, sigma: 0.1}}")
 MOVED = {  # keys of earlier versions -> where they went
     "batch.outlier_sigma": "use the top-level edit_sigma (n-sigma editing in both estimators, default 5)",
     "ckf.edit_sigma": "use the top-level edit_sigma (n-sigma editing in both estimators, default 5)",
+    "batch.estimate": _TO_PARAMETERS,
+    "batch.consider": _TO_PARAMETERS,
+    "batch.srp_scale_sigma": _TO_PARAMETERS,
+    "batch.accel_bias_sigma_mps2": _TO_PARAMETERS,
 }
 
 
@@ -642,6 +688,14 @@ def resolve_run(run: Run, path: Path) -> tuple[Run, Problem]:
     for key, value in named:
         if value is not None and not run.resolve(value).is_file():
             raise ConfigError(f"{path}: {key}: file not found: {run.resolve(value)}")
+    problem_degree = None
+    for name in run.parameters:
+        m = GRAVITY_COEFFICIENT.match(name)
+        if m:
+            problem_degree = problem_degree or load_problem(run.problem_path(), run.problem_overrides).filter.gravity_degree
+            if int(m.group(2)) > problem_degree:
+                raise ConfigError(f"{path}: parameters.{name}: degree {m.group(2)} is above the filter's gravity field "
+                                  f"(filter.gravity_degree {problem_degree}); raise it in the problem or its overrides")
     if "accelerometer" in run.measurements and run.accelerometer_sigma_mps2 is None:
         run = run.model_copy(update={"measurements": tuple(m for m in run.measurements if m != "accelerometer")})
     return run, load_problem(run.problem_path(), run.problem_overrides)
@@ -669,10 +723,11 @@ class Study(_Frozen):
     hours: Annotated[float, Field(gt=0)] | None = Field(None, description="limit every run to the first HOURS of its arc")
     notes: str = Field("", description="markdown the report prints under 'Reading the numbers': the authors' reading "
                                         "of the results, kept with the study so that the report stays regenerated")
-    report: Literal["none", "table6", "budget", "estimators", "weighting"] = Field(
+    report: Literal["none", "table6", "budget", "estimators", "weighting", "gravity"] = Field(
         "none", description="extra tables and figures: table6 (our cells beside the paper's Table 6), "
                             "budget (each variant against the one named baseline), estimators (side by side per cell), "
-                            "weighting (heat maps of RMS and NEES over every pair of the pairs axes)"
+                            "weighting (heat maps of RMS and NEES over every pair of the pairs axes), gravity "
+                            "(recovered Gm and SH coefficients against the truth, per accelerometer grade)"
     )
     source_dir: str = ""
 

@@ -65,6 +65,19 @@ def gravity_function(field: forces.GravityField, body: BodyFrame, name: str = "g
     return f
 
 
+def coefficient_partials_function(field: forces.GravityField, body: BodyFrame, coefficients) -> ca.Function:
+    """(r_eme_m, w_rad, gm_m3ps2) -> G (3, k): the SH acceleration's change per unit change of each listed
+    normalized coefficient ((kind, n, m), kind 'c' or 's'), in EME2000. Exact: the field is linear in them."""
+    r, w, gm = ca.SX.sym("r_eme_m", 3), ca.SX.sym("w_rad"), ca.SX.sym("gm_m3ps2")
+    dcm = body.dcm(w)
+    r_bf = ca.mtimes(dcm, r)
+    cols = [ca.mtimes(dcm.T, col) for col in forces.sh_coefficient_partials_bf(r_bf, gm, field.radius_m, coefficients)]
+    g = ca.horzcat(*cols) if cols else ca.SX.zeros(3, 0)
+    f = ca.Function("gravity_coefficient_partials", [r, w, gm], [g], ["r_eme_m", "w_rad", "gm_m3ps2"], ["G"])
+    assert not f.has_free()
+    return f
+
+
 ENV_PER_STAGE = 7  # w_rad, sun_eme_m (3), a_ng_eme_mps2 (3)
 
 
@@ -73,24 +86,30 @@ def env_width(substeps: int) -> int:
     return ENV_PER_STAGE * (2 * substeps + 1) + 9
 
 
-def step_function(gravity: ca.Function, h_s: float, substeps: int, name: str = "step") -> ca.Function:
-    """x_{k+1} = step(x_k, w_sc_mps2, env_k, gm_m3ps2, ng_scale).
+def step_function(gravity: ca.Function, h_s: float, substeps: int, name: str = "step",
+                  partials: ca.Function | None = None) -> ca.Function:
+    """x_{k+1} = step(x_k, w_sc_mps2, env_k, gm_m3ps2, ng_scale[, dc]).
 
     w_sc_mps2: stochastic acceleration over the interval, spacecraft frame,
     rotated to EME2000 by the interval's dcm_eme_from_sc (last 9 env entries,
     column-major). ng_scale multiplies the modelled non-gravitational part.
+    With ``partials`` (coefficient_partials_function) the step takes dc, the
+    changes of the listed SH coefficients, and adds G(r) dc to the gravity.
     """
     x = ca.SX.sym("x", 6)
     wsc = ca.SX.sym("w_sc_mps2", 3)
     env = ca.SX.sym("env", env_width(substeps))
     gm = ca.SX.sym("gm_m3ps2")
     k_ng = ca.SX.sym("ng_scale")
+    dc = ca.SX.sym("dc", partials.size2_out(0) if partials is not None else 0)
     dcm = ca.reshape(env[-9:], 3, 3)
     a_w = ca.mtimes(dcm, wsc)
 
     def f(xs, j):
         e = env[ENV_PER_STAGE * j : ENV_PER_STAGE * (j + 1)]
         a_gm, a_sh, a_sun = gravity(xs[:3], e[0], e[1:4], gm)
+        if partials is not None:
+            a_sh = a_sh + ca.mtimes(partials(xs[:3], e[0], gm), dc)
         return ca.vertcat(xs[3:], a_gm + a_sh + a_sun + k_ng * e[4:7] + a_w)
 
     dt = h_s / substeps
@@ -102,7 +121,11 @@ def step_function(gravity: ca.Function, h_s: float, substeps: int, name: str = "
         k3 = f(xs + 0.5 * dt * k2, j + 1)
         k4 = f(xs + dt * k3, j + 2)
         xs = xs + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-    fn = ca.Function(name, [x, wsc, env, gm, k_ng], [xs], ["x", "w_sc_mps2", "env", "gm_m3ps2", "ng_scale"], ["x_next"])
+    if partials is None:
+        fn = ca.Function(name, [x, wsc, env, gm, k_ng], [xs], ["x", "w_sc_mps2", "env", "gm_m3ps2", "ng_scale"], ["x_next"])
+    else:
+        fn = ca.Function(name, [x, wsc, env, gm, k_ng, dc], [xs], ["x", "w_sc_mps2", "env", "gm_m3ps2", "ng_scale", "dc"],
+                         ["x_next"])
     assert not fn.has_free()
     return fn
 

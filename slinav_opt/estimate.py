@@ -57,7 +57,7 @@ def postfit_residuals(prob, x, w, p_full, lin=None, edited=None) -> dict:
 
 def param_report(prob, p_full, cov_p=None) -> dict:
     out = {}
-    for i, name in enumerate(odproblem.PARAMS):
+    for i, name in enumerate(prob.param_names):
         mode = "estimated" if i in prob.estimated else "considered" if i in prob.considered else "fixed"
         sigma = prob.param_sigma[i] if mode == "considered" else None
         if mode == "estimated" and cov_p is not None:

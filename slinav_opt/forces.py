@@ -110,6 +110,17 @@ def sh_perturbation_bf(r_bf_m, gm_m3ps2, radius_m, cbar, sbar, degree: int, min_
     return al.vec(k0 * ax, k0 * ay, k0 * az)
 
 
+def sh_coefficient_partials_bf(r_bf_m, gm_m3ps2, radius_m, coefficients) -> list:
+    """d(acceleration, body-fixed)/d(Cbar_nm or Sbar_nm) for each (kind 'c'|'s', n, m): the field is linear in them."""
+    cols = []
+    for kind, n, m in coefficients:
+        c = [[0.0] * (n + 1) for _ in range(n + 1)]
+        s = [[0.0] * (n + 1) for _ in range(n + 1)]
+        (c if kind == "c" else s)[n][m] = 1.0
+        cols.append(sh_perturbation_bf(r_bf_m, gm_m3ps2, radius_m, c, s, n, min_degree=n))
+    return cols
+
+
 def sh_perturbation_eme(r_eme_m, dcm_bf_from_eme, field: GravityField, gm_m3ps2=None, cbar=None, sbar=None):
     """SH perturbation in EME2000 (the field evaluated in the body-fixed frame)."""
     r_bf = al.mtimes(dcm_bf_from_eme, r_eme_m)

@@ -23,7 +23,7 @@ def estimate(prob: odproblem.ODProblem, smoother: bool = True, edit_sigma=None, 
              max_passes: int = 4, progress=None) -> Estimate:
     t0 = time.perf_counter()
     n_int = prob.n_intervals
-    x_lin, w_lin, p_lin = prob.x_ref.copy(), np.zeros((n_int, 3)), np.zeros(len(odproblem.PARAMS))
+    x_lin, w_lin, p_lin = prob.x_ref.copy(), np.zeros((n_int, 3)), prob.p_prior.copy()
     timings = {"linearize_s": 0.0, "filter_s": 0.0, "smoother_s": 0.0}
     passes = 0
     while True:

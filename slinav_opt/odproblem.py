@@ -6,9 +6,11 @@ frame, white, sigma = process noise); measurements attached to the node
 nearest their bounce time (DSN) or to their interval (delta-V); a priori
 on the first state and on the global parameters.
 
-Global parameters, always the same five in this order (``PARAMS``):
-relative Gm error, non-gravitational (SRP) scale error, accelerometer bias
-x, y, z. Each is estimated, considered or fixed at zero per the run config.
+Global parameters: always the five of ``PARAMS`` in this order (relative
+Gm error, non-gravitational (SRP) scale error, accelerometer bias x, y, z),
+then the changes of the normalized SH coefficients the run names (c20, s22,
+...; ``ODProblem.param_names``). Each is estimated, considered or fixed at
+zero per the run's ``parameters`` section.
 
 The state vector order used by every estimator (``chain.py``): node state
 [r_eme_m (3), v_eme_mps (3)], the interval's stochastic acceleration
@@ -25,7 +27,7 @@ import casadi as ca
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from . import compiled, dynamics, ephemeris, media, models, tracking
+from . import compiled, config, dynamics, ephemeris, media, models, tracking
 
 PARAMS = ("gm", "srp_scale", "accel_bias_x", "accel_bias_y", "accel_bias_z")
 
@@ -55,30 +57,45 @@ class ODProblem:
     sigma0: np.ndarray  # (6,)
     sigma_w: np.ndarray  # (3,)
     gm_nominal: float
-    param_sigma: np.ndarray  # (5,)
-    estimated: tuple[int, ...]  # indices into PARAMS
+    param_sigma: np.ndarray  # (n_params,)
+    estimated: tuple[int, ...]  # indices into param_names
     considered: tuple[int, ...]
     blocks: list[MeasBlock]
     info: dict = field(default_factory=dict)
+    param_names: tuple[str, ...] = PARAMS
+    param_prior: np.ndarray | None = None  # (n_params,) a priori values (None = zeros: the filter's models)
+
+    @property
+    def p_prior(self) -> np.ndarray:
+        return np.zeros(self.n_params) if self.param_prior is None else self.param_prior
 
     @property
     def n_intervals(self) -> int:
         return len(self.et_nodes_s) - 1
 
+    @property
+    def n_params(self) -> int:
+        return len(self.param_names)
+
     def full_params(self, p_est: np.ndarray) -> np.ndarray:
-        p = np.zeros(len(PARAMS))
+        p = np.zeros(self.n_params)
         p[list(self.estimated)] = p_est
         return p
 
     def step_full(self) -> ca.Function:
-        """(x, w, env, p_full) -> x_next with Gm and NG scale from the parameter vector."""
-        x, w, env, p = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("env", self.env.shape[1]), ca.SX.sym("p", len(PARAMS))
-        out = self.step(x, w, env, self.gm_nominal * (1 + p[0]), 1 + p[1])
+        """(x, w, env, p_full) -> x_next with Gm, NG scale and SH coefficient changes from the parameter vector."""
+        x, w, env, p = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("env", self.env.shape[1]), ca.SX.sym("p", self.n_params)
+        args = [x, w, env, self.gm_nominal * (1 + p[0]), 1 + p[1]]
+        if self.step.n_in() == 6:  # a step with SH coefficient changes (dynamics.step_function(partials=...))
+            args.append(p[len(PARAMS):])
+        elif self.n_params > len(PARAMS):
+            raise ValueError("gravity coefficient parameters need a step function that takes their changes")
+        out = self.step(*args)
         return ca.Function("step_p", [x, w, env, p], [out])
 
 
-def _uniform(fn_kind: str, fn: ca.Function, gm_nominal: float, menv_len: int) -> ca.Function:
-    x, w, p, menv = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("p", len(PARAMS)), ca.SX.sym("menv", menv_len)
+def _uniform(fn_kind: str, fn: ca.Function, gm_nominal: float, menv_len: int, n_params: int) -> ca.Function:
+    x, w, p, menv = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("p", n_params), ca.SX.sym("menv", menv_len)
     if fn_kind == "accelerometer":
         out = fn(w, 1 + p[1], p[2:5], menv)
     else:
@@ -88,18 +105,40 @@ def _uniform(fn_kind: str, fn: ca.Function, gm_nominal: float, menv_len: int) ->
     return f
 
 
+def gravity_coefficients(run) -> tuple[tuple[str, int, int], ...]:
+    """(kind, n, m) of the SH coefficients the run estimates or considers, in the order the run lists them."""
+    out = []
+    for name, par in run.parameters.items():
+        m = config.GRAVITY_COEFFICIENT.match(name)
+        if m and par.mode != "fixed":
+            out.append((m.group(1), int(m.group(2)), int(m.group(3))))
+    return tuple(out)
+
+
 def _param_setup(problem, run):
-    b = run.batch
-    sig = np.array([problem.filter.gm_relative_sigma, b.srp_scale_sigma] + [b.accel_bias_sigma_mps2] * 3)
-    def idx(names):
-        out = []
-        for n in names:
-            out += [0] if n == "gm" else [1] if n == "srp_scale" else [2, 3, 4]
-        return tuple(out)
-    est, con = idx(b.estimate), idx(b.consider)
-    if set(est) & set(con):
-        raise ValueError("a parameter cannot be both estimated and considered")
-    return sig, est, con
+    """(names, a priori sigmas, estimated indices, considered indices, a priori values) of the run's parameters.
+
+    A priori values are zero (the filter's models) except for parameters with
+    a_priori_error drawn: sigma x N(0, 1) from the profile's "parameters" stream
+    (the whole vector is drawn, so each parameter's draw does not depend on the others).
+    """
+    coeffs = gravity_coefficients(run)
+    names = PARAMS + tuple(f"{k}{n}{m}" for k, n, m in coeffs)
+    sig = np.empty(len(names))
+    prior = np.zeros(len(names))
+    z = tracking.noise_generator(run.seed, "parameters").standard_normal(len(names))
+    est, con = [], []
+    for i, name in enumerate(names):
+        key = name[:-2] if name.startswith("accel_bias") else name
+        par = run.parameters.get(key)
+        kind = config.parameter_kind(key)
+        default = problem.filter.gm_relative_sigma if kind == "gm" else config.DEFAULT_PARAMETER_SIGMA[kind]
+        sig[i] = par.sigma if par is not None and par.sigma is not None else default
+        if par is not None:
+            (est if par.mode == "estimated" else con if par.mode == "considered" else []).append(i)
+            if par.a_priori_error == "drawn" and par.mode != "fixed":
+                prior[i] = sig[i] * z[i]
+    return names, sig, tuple(est), tuple(con), prior
 
 
 def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np.ndarray | None = None) -> ODProblem:
@@ -118,7 +157,10 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
     filt = models.filter_models(problem)
     body = dynamics.BodyFrame.from_config(problem.bennu, scen.et_start_s)
     grav = dynamics.gravity_function(filt.gravity, body, "filter_gravity")
-    step = dynamics.step_function(grav, h, bset.substeps)
+    names, sig, est, con, p_prior = _param_setup(problem, run)
+    coeffs = gravity_coefficients(run)
+    step = dynamics.step_function(grav, h, bset.substeps, partials=dynamics.coefficient_partials_function(
+        filt.gravity, body, coeffs))
     gm_nom = filt.gravity.gm_m3ps2
 
     x0_true = None if truth is None else np.r_[truth.position(et_nodes[0]), truth.velocity(et_nodes[0])]
@@ -157,7 +199,8 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
         dcm_mid = np.transpose(att["mid"], (0, 2, 1)) if att else np.broadcast_to(np.eye(3), (len(mid), 3, 3))
         env = dynamics.pack_env(w_st, sun_st, a_ng_st, dcm_mid)
         acc = step.mapaccum("ref", len(et_nodes) - 1)
-        xs = np.asarray(acc(x0_prior, np.zeros((3, len(mid))), env.T, gm_nom, 1.0)).T
+        xs = np.asarray(acc(x0_prior, np.zeros((3, len(mid))), env.T, gm_nom * (1 + p_prior[0]), 1.0 + p_prior[1],
+                            p_prior[len(PARAMS):])).T  # the a priori models
         return env, np.vstack([x0_prior, xs])
 
     def ng_along(x_nodes):
@@ -180,9 +223,8 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
     ng_q = sum(models.ng_accelerations_sc(filt, spline(t_q - et_nodes[0]), sun_q, att["q"], body_light_stride=nq).values())
     ngbar = ng_q.reshape(len(mid), nq, 3).mean(axis=1)
 
-    sig, est, con = _param_setup(problem, run)
     a_ng_nodes = np.vstack([a_ng[:, 0, :], a_ng[-1:, -1, :]])  # modelled NG (EME) at each node
-    blocks = _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes)
+    blocks = _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes, len(names))
     obs = scen.used
     if len(obs.dv_et_s):
         if abs(h - obs.dv_sample_s) > 1e-9:
@@ -193,10 +235,10 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
         menv = np.hstack([ngbar[k], np.full((len(k), 1), h)])
         sigma_dv = obs.dv_sigma_mps * h * run.weights.accelerometer
         blocks.append(MeasBlock("accelerometer", "interval", k, menv, obs.dv_sc_mps[ok], np.full((len(k), 3), sigma_dv),
-                                obs.dv_et_s[ok], _uniform("accelerometer", tracking.delta_v_function(), gm_nom, 4)))
+                                obs.dv_et_s[ok], _uniform("accelerometer", tracking.delta_v_function(), gm_nom, 4, len(names))))
     return ODProblem(et_nodes, h, step, env, x_ref, x0_prior, sigma0,
                      np.full(3, run.process_noise_sigma_mps2), gm_nom, sig, est, con, blocks,
-                     {"x0_true": x0_true, "filter_models": filt, "ngbar_sc": ngbar, "scenario": scen})
+                     {"x0_true": x0_true, "filter_models": filt, "ngbar_sc": ngbar, "scenario": scen}, names, p_prior)
 
 
 def reweighted(prob: ODProblem, built_for, run) -> ODProblem:
@@ -213,7 +255,7 @@ def reweighted(prob: ODProblem, built_for, run) -> ODProblem:
     return dataclasses.replace(prob, blocks=blocks, sigma_w=np.full(3, run.process_noise_sigma_mps2))
 
 
-def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes) -> list[MeasBlock]:
+def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes, n_params) -> list[MeasBlock]:
     obs = scen.used
     x_nodes = et_nodes - eph.t_ref
     spline = CubicHermiteSpline(x_nodes, x_ref[:, :3], x_ref[:, 3:], axis=0)
@@ -256,7 +298,7 @@ def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes)
         fn = tracking.range_function(grav) if kind == tracking.RANGE else tracking.doppler_function(grav)
         menv = np.vstack(rows_menv)
         blocks.append(MeasBlock(name, "node", np.concatenate(rows_idx), menv, np.vstack(rows_obs), np.vstack(rows_sig),
-                                np.concatenate(rows_t), _uniform(name, fn, gm_nom, menv.shape[1])))
+                                np.concatenate(rows_t), _uniform(name, fn, gm_nom, menv.shape[1], n_params)))
     return blocks
 
 
@@ -267,12 +309,12 @@ class Linearization:
 
     x: np.ndarray  # (N+1, 6) linearization point
     w: np.ndarray  # (N, 3)
-    p: np.ndarray  # (5,)
+    p: np.ndarray  # (n_params,)
     defect: np.ndarray  # (N, 6): step(x_k) - x_{k+1}
     A: np.ndarray  # (N, 6, 6)
     B: np.ndarray  # (N, 6, 3)
-    C: np.ndarray  # (N, 6, 5)
-    rows: list  # per block: (index (M,), resid (M, d), Hx (M, d, 6), Hw (M, d, 3), Hp (M, d, 5), sigma (M, d), active)
+    C: np.ndarray  # (N, 6, n_params)
+    rows: list  # per block: (index (M,), resid (M, d), Hx (M, d, 6), Hw (M, d, 3), Hp (M, d, n_params), sigma (M, d), active)
 
 
 def linearizers(prob: ODProblem):
@@ -281,13 +323,14 @@ def linearizers(prob: ODProblem):
     if cached is not None and cached[0] == prob.gm_nominal:
         return cached[1]
     sf = prob.step_full()
-    xs, ws, es, ps = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("e", prob.env.shape[1]), ca.SX.sym("p", 5)
+    npar = prob.n_params
+    xs, ws, es, ps = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("e", prob.env.shape[1]), ca.SX.sym("p", npar)
     out = sf(xs, ws, es, ps)
     jac = ca.Function("lin_step", [xs, ws, es, ps], [out, ca.jacobian(out, xs), ca.jacobian(out, ws), ca.jacobian(out, ps)])
     step_map = compiled.compiled(jac).map(prob.n_intervals)
     meas = []
     for blk in prob.blocks:
-        hx, hw, hp = (ca.SX.sym(nm, k) for nm, k in (("x", 6), ("w", 3), ("p", 5)))
+        hx, hw, hp = (ca.SX.sym(nm, k) for nm, k in (("x", 6), ("w", 3), ("p", npar)))
         me = ca.SX.sym("me", blk.menv.shape[1])
         o = blk.fn(hx, hw, hp, me)
         lj = ca.Function("hl", [hx, hw, hp, me], [o, ca.jacobian(o, hx), ca.jacobian(o, hw), ca.jacobian(o, hp)])
@@ -303,7 +346,7 @@ def linearize(prob: ODProblem, x: np.ndarray, w: np.ndarray, p_full: np.ndarray)
     xn = np.asarray(xn).T
     A = _blocks(ja, 6, 6, n)
     B = _blocks(jb, 6, 3, n)
-    C = _blocks(jc, 6, 5, n)
+    C = _blocks(jc, 6, prob.n_params, n)
     rows = []
     for blk, lj in zip(prob.blocks, meas):
         m = len(blk.index)
@@ -312,7 +355,7 @@ def linearize(prob: ODProblem, x: np.ndarray, w: np.ndarray, p_full: np.ndarray)
         wi = w[np.minimum(blk.index, n - 1)] if blk.kind == "interval" else np.zeros((m, 3))
         hv, Hx, Hw, Hp = lj(xi.T, wi.T, p_full, blk.menv.T)
         hv = np.asarray(hv).T.reshape(m, d)
-        Hx, Hw, Hp = _blocks(Hx, d, 6, m), _blocks(Hw, d, 3, m), _blocks(Hp, d, 5, m)
+        Hx, Hw, Hp = _blocks(Hx, d, 6, m), _blocks(Hw, d, 3, m), _blocks(Hp, d, prob.n_params, m)
         active = blk.active if blk.active is not None else np.ones(m, dtype=bool)
         sigma = blk.sigma if blk.sigma_scale is None else blk.sigma * blk.sigma_scale
         rows.append((blk.index, blk.obs - hv, Hx, Hw, Hp, sigma, active))

@@ -423,7 +423,8 @@ def write_study_extras(out, study, specs, records, cells) -> None:
     from . import sensitivity
 
     writer = {"table6": studyreport.table6, "budget": studyreport.budget,
-              "estimators": studyreport.estimators, "weighting": sensitivity.weighting}.get(study.report)
+              "estimators": studyreport.estimators, "weighting": sensitivity.weighting,
+              "gravity": sensitivity.gravity}.get(study.report)
     if writer is not None:
         for name, content in writer(out, study, specs, records, cells).items():
             if isinstance(content, str):

@@ -30,7 +30,7 @@ from . import media
 from .constants import GM_SHAPIRO_M3PS2, SPEED_OF_LIGHT_MPS, XBAND_TURNAROUND
 
 RANGE, DOPPLER = 0, 1
-STREAMS = {"range": 11, "doppler": 12, "accelerometer": 13, "initial": 14}
+STREAMS = {"range": 11, "doppler": 12, "accelerometer": 13, "initial": 14, "parameters": 15}
 
 
 def noise_generator(seed: int, stream: str) -> np.random.Generator:

@@ -84,7 +84,7 @@ def test_exact_and_gauss_newton_hessians_agree(twin):
 
 
 def test_smoother_agrees_with_batch_within_one_sigma(problem_a, truth_a_14h):
-    run = Run(problem=str(PROBLEM_A), arc_duration_h=14.0, seed=2, batch={"estimate": ("gm",)})
+    run = Run(problem=str(PROBLEM_A), arc_duration_h=14.0, seed=2, parameters={"gm": {"mode": "estimated"}})
     sc = scenario.build(problem_a, run, truth_world=truth_a_14h)
     op = odproblem.build(sc)
     b = batch.estimate(op, run.batch)

@@ -17,7 +17,7 @@ ESTIMATE = ("gm", "srp_scale")
 @pytest.fixture(scope="module")
 def twin_a(problem_a, truth_a_14h):
     """A 14-h Orbit A run with a truth: its scenario, OD problem and batch estimate."""
-    run = Run(problem=str(PROBLEM_A), seed=5, arc_duration_h=14.0, batch={"estimate": ESTIMATE})
+    run = Run(problem=str(PROBLEM_A), seed=5, arc_duration_h=14.0, parameters={k: {"mode": "estimated"} for k in ESTIMATE})
     sc = scenario.build(problem_a, run, truth_world=truth_a_14h)
     prob = odproblem.build(sc)
     return run, sc, prob, runner.solve(prob, run, "batch")
@@ -246,7 +246,7 @@ def test_run_command_without_a_truth_writes_no_truth_products(problem_a, twin_a,
     run, sc, prob, est = twin_a
     (tmp_path / "obs.tdm").write_text(tdm.format_tdm(sc.used, units="dsn"))
     truth.write_kernels(sc.truth, tmp_path / "t.bsp", tmp_path / "t.bc", tmp_path / "t.tsc")
-    cfg = {"problem": str(PROBLEM_A), "seed": 5, "arc_duration_h": 14.0, "batch": {"estimate": list(ESTIMATE)},
+    cfg = {"problem": str(PROBLEM_A), "seed": 5, "arc_duration_h": 14.0, "parameters": {k: {"mode": "estimated"} for k in ESTIMATE},
            "observations_tdm": "obs.tdm", "a_priori": _a_priori(problem_a, prob.x0_prior),
            "attitude_kernels": {"ck": "t.bc", "sclk": "t.tsc"}}
     cfg["a_priori"] = {k: list(v) if isinstance(v, tuple) else v for k, v in cfg["a_priori"].items()}

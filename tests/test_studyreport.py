@@ -2,6 +2,7 @@
 
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from slinav_opt import reference, studyreport
@@ -84,3 +85,29 @@ def test_weighting_grids_band_and_best_settings(tmp_path):
     assert best["best consistent"]["process_noise_sigma_mps2"] == "x1"
     assert best["nominal"]["rms_m"] == 1.0
     assert {"rms_batch.png", "nees_batch.png", "weighting.md"} <= set(files)
+
+
+def test_gravity_rows_errors_against_the_truth_world(problem_a):
+    from slinav_opt import models, sensitivity
+    from slinav_opt.config import Run
+    from conftest import PROBLEM_A
+
+    truth_c20 = models.truth_models(problem_a).gravity.c[2, 0]
+    filt = models.filter_models(problem_a).gravity
+    specs, records = [], {}
+    for seed, (dc20, sig) in enumerate(((1e-4, 2e-4), (-3e-4, 2e-4)), start=1):
+        run = Run.model_validate({"problem": str(PROBLEM_A), "seed": seed, "accelerometer_sigma_mps2": 1e-9})
+        specs.append(SimpleNamespace(run_id=f"r{seed}", labels={"accelerometer_sigma_mps2": 1e-9, "seed": seed},
+                                     problem=problem_a, run=run))
+        records[f"r{seed}"] = {"status": "ok", "params": {
+            "gm": {"value": -0.0015, "sigma": 1e-5, "mode": "estimated"},
+            "c20": {"value": (truth_c20 - filt.c[2, 0]) + dc20, "sigma": sig, "mode": "estimated"},
+            "srp_scale": {"value": 0.0, "sigma": None, "mode": "fixed"}}}
+    rows = {r["coefficient"]: r for r in sensitivity.gravity_rows(specs, records)}
+    assert set(rows) == {"gm", "c20"}
+    c20 = rows["c20"]
+    assert c20["truth"] == truth_c20 and c20["n_runs"] == 2
+    assert c20["mean_error"] == pytest.approx(-1e-4) and c20["rms_error"] == pytest.approx(np.sqrt(5e-8))
+    assert c20["rms_normalized_error"] == pytest.approx(np.sqrt(5e-8) / 2e-4)
+    gm = rows["gm"]  # the filter's Gm is 0.15 % high; estimating -0.15 % recovers the truth
+    assert gm["mean_error"] == pytest.approx(filt.gm_m3ps2 * (1 - 0.0015) - problem_a.bennu.gm_m3ps2, abs=1e-12)
