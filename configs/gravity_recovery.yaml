@@ -21,3 +21,14 @@ variants:
       c22: {mode: estimated, sigma: 0.005, a_priori_error: drawn}
       s22: {mode: estimated, sigma: 0.005, a_priori_error: drawn}
       c30: {mode: estimated, sigma: 0.005, a_priori_error: drawn}
+notes: |
+  The accelerometer helps the low-degree field through the orbit, not by sensing gravity: with the
+  non-gravitational accelerations measured, the stochastic accelerations no longer have to absorb them, and
+  what is left of the trajectory's bending is gravity. The effect is largest where the orbit feels the
+  coefficient. At 1e-10 the formal sigma of C20 shrinks by 13-17 %, of C30 by 21 % (Orbit A) and 56 % (Orbit B),
+  of Gm by 49 % (A) and 9 % (B), against DSN only. C22 and S22 (sectoral) do not
+  move: Bennu turns in 4.3 h beneath a 46-hour orbit and their signature averages out (1e-3 of C22 shifts
+  Orbit A's 4-day trajectory by 2 cm, of C20 by 5 m); their formal sigma stays at the a priori 0.005 and
+  their errors are the drawn a priori errors, which is why their normalized errors sit near 1. Batch and
+  CKF give the same sigmas to within 2 %. Every coefficient and cell has an RMS normalized error inside
+  [0.5, 2] (gravity.md).

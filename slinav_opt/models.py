@@ -150,7 +150,7 @@ def _mean_radius(bennu) -> float:
     return (a * b * c) ** (1.0 / 3.0)
 
 
-_PLATE_FUNCTIONS: dict[int, tuple] = {}
+_PLATE_FUNCTIONS: dict[str, tuple] = {}
 
 
 def plate_functions(plates: forces.PlateModel):
@@ -160,7 +160,7 @@ def plate_functions(plates: forces.PlateModel):
     for light from Bennu. Evaluating the generic model through CasADi keeps one
     implementation while running a few hundred plates in microseconds.
     """
-    key = id(plates)
+    key = _plate_key(plates)
     if key not in _PLATE_FUNCTIONS:
         k = len(plates.areas_m2)
         s, n_arr = ca.SX.sym("s_sc", 3), ca.SX.sym("n_array_sc", 3)
@@ -170,6 +170,17 @@ def plate_functions(plates: forces.PlateModel):
         body = ca.Function("body_light_sc", [s, p, n_arr], [forces.plate_acceleration_sc(plates, s, p, array_normal_sc=n_arr)])
         _PLATE_FUNCTIONS[key] = (plates, *(_Batched(compiled.compiled(f), f) for f in (srp, thermal, body)))
     return _PLATE_FUNCTIONS[key][1:]
+
+
+def _plate_key(plates: forces.PlateModel) -> str:
+    """Content of a plate model: models rebuilt for another run or profile of the same spacecraft share functions."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for name in plates.__dataclass_fields__:
+        v = getattr(plates, name)
+        h.update(np.ascontiguousarray(v).tobytes() if isinstance(v, np.ndarray) else repr(v).encode())
+    return h.hexdigest()
 
 
 class _Batched:

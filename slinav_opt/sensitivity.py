@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .config import axis_values
+from .config import GRAVITY_COEFFICIENT, axis_values
 from .study import label_columns
 
 
@@ -217,7 +217,7 @@ def gravity_rows(specs, records) -> list[dict]:
         truth_f, filt_f = fields[p.name]
         g = s.labels.get("accelerometer_sigma_mps2") if "accelerometer" in s.run.measurements else None
         for name, par in rec["params"].items():
-            if par["mode"] != "estimated" or par["sigma"] is None or not (name == "gm" or name[0] in "cs"):
+            if par["mode"] != "estimated" or par["sigma"] is None or not (name == "gm" or GRAVITY_COEFFICIENT.match(name)):
                 continue
             if name == "gm":
                 truth_v, value, sigma = p.bennu.gm_m3ps2, filt_f.gm_m3ps2 * (1 + par["value"]), filt_f.gm_m3ps2 * par["sigma"]
@@ -254,14 +254,16 @@ def gravity_figure(rows, problem_name):
             sel = {(r["accel_sigma_mps2"] or None): r for r in mine if r["coefficient"] == c and r["estimator"] == est}
             if not sel:
                 continue
-            ax.semilogy(x, [sel[g]["rms_error"] if g in sel else np.nan for g in grades], "o-", color=colour,
-                        label=f"{est} RMS error")
-            ax.semilogy(x, [sel[g]["mean_formal_sigma"] if g in sel else np.nan for g in grades], "s--", color=colour,
-                        mfc="none", label=f"{est} formal sigma")
+            ax.plot(x, [sel[g]["rms_error"] if g in sel else np.nan for g in grades], "o-", color=colour,
+                    label=f"{est} RMS error")
+            ax.plot(x, [sel[g]["mean_formal_sigma"] if g in sel else np.nan for g in grades], "s--", color=colour,
+                    mfc="none", label=f"{est} formal sigma")
         ax.set_xticks(x, [_grade_label(g) for g in grades], fontsize=8)
         ax.set_title(c + (" [m^3/s^2]" if c == "gm" else " (normalized)"), fontsize=9)
-        ax.grid(True, alpha=0.3, which="both")
-    axes[0][0].legend(fontsize=6)
+        ax.set_ylim(bottom=0)
+        ax.ticklabel_format(axis="y", style="sci", scilimits=(0, 0))
+        ax.grid(True, alpha=0.3)
+    axes[0][0].legend(fontsize=6, loc="lower left")
     fig.suptitle(f"{problem_name}: recovered gravity, error and formal sigma against accelerometer grade", fontsize=10)
     return fig
 

@@ -102,7 +102,7 @@ def test_gravity_rows_errors_against_the_truth_world(problem_a):
         records[f"r{seed}"] = {"status": "ok", "params": {
             "gm": {"value": -0.0015, "sigma": 1e-5, "mode": "estimated"},
             "c20": {"value": (truth_c20 - filt.c[2, 0]) + dc20, "sigma": sig, "mode": "estimated"},
-            "srp_scale": {"value": 0.0, "sigma": None, "mode": "fixed"}}}
+            "srp_scale": {"value": 0.02, "sigma": 0.01, "mode": "estimated"}}}  # not gravity: left out
     rows = {r["coefficient"]: r for r in sensitivity.gravity_rows(specs, records)}
     assert set(rows) == {"gm", "c20"}
     c20 = rows["c20"]
