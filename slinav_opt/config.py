@@ -418,7 +418,16 @@ class Run(_Frozen):
     accelerometer_sigma_mps2: Annotated[float, Field(gt=0)] | None = Field(
         1e-9, description="per-shot 1-sigma over one sample (ASD = sigma*sqrt(sample_s)); null = no accelerometer"
     )
-    process_noise_sigma_mps2: PositiveFloat = Field(1e-8, description="white stochastic acceleration per interval")
+    process_noise_sigma_mps2: PositiveFloat | tuple[PositiveFloat, PositiveFloat, PositiveFloat] = Field(
+        1e-8, description="white stochastic acceleration per interval, spacecraft frame: one sigma for the three axes "
+                          "or [x, y, z]")
+
+    @property
+    def process_noise_sigma_sc_mps2(self):
+        """The stochastic-acceleration sigma per spacecraft axis (3,)."""
+        import numpy as np
+
+        return np.broadcast_to(np.asarray(self.process_noise_sigma_mps2, dtype=float), (3,)).copy()
     weights: Weights = Weights()
     edit_sigma: Annotated[float, Field(gt=0)] | None = Field(
         5.0, description="n-sigma editing in both estimators: the batch drops post-fit residuals beyond it (and "
@@ -814,9 +823,12 @@ def load_study(path: str | Path):
                 data = merge(data, _absolute_paths(layer, folder))
             for key, factor in scales:  # after every other layer: a factor on the cell's own value
                 current = _dig(data, key)
-                if not isinstance(current, (int, float)) or isinstance(current, bool):
-                    raise ConfigError(f"{path}: axes.{key}: a scale axis needs a number there, the cell has {current!r}")
-                data = merge(data, _dotted(key, float(current) * factor))
+                numbers = current if isinstance(current, list) else [current]
+                if not numbers or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in numbers):
+                    raise ConfigError(f"{path}: axes.{key}: a scale axis needs a number (or numbers) there, the cell "
+                                      f"has {current!r}")
+                scaled = [float(v) * factor for v in numbers]
+                data = merge(data, _dotted(key, scaled if isinstance(current, list) else scaled[0]))
             if study.hours is not None:
                 data["arc_duration_h"] = study.hours
             where = f"variants.{vname}" if vname else "axes"

@@ -237,7 +237,7 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
         blocks.append(MeasBlock("accelerometer", "interval", k, menv, obs.dv_sc_mps[ok], np.full((len(k), 3), sigma_dv),
                                 obs.dv_et_s[ok], _uniform("accelerometer", tracking.delta_v_function(), gm_nom, 4, len(names))))
     return ODProblem(et_nodes, h, step, env, x_ref, x0_prior, sigma0,
-                     np.full(3, run.process_noise_sigma_mps2), gm_nom, sig, est, con, blocks,
+                     run.process_noise_sigma_sc_mps2, gm_nom, sig, est, con, blocks,
                      {"x0_true": x0_true, "filter_models": filt, "ngbar_sc": ngbar, "scenario": scen}, names, p_prior)
 
 
@@ -252,7 +252,7 @@ def reweighted(prob: ODProblem, built_for, run) -> ODProblem:
         return prob
     blocks = [dataclasses.replace(b, sigma=b.sigma * (getattr(w1, b.name) / getattr(w0, b.name)), active=None,
                                   sigma_scale=None) for b in prob.blocks]
-    return dataclasses.replace(prob, blocks=blocks, sigma_w=np.full(3, run.process_noise_sigma_mps2))
+    return dataclasses.replace(prob, blocks=blocks, sigma_w=run.process_noise_sigma_sc_mps2)
 
 
 def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes, n_params) -> list[MeasBlock]:

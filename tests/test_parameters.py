@@ -121,3 +121,17 @@ def test_a_wrong_coefficient_is_recovered_by_both_estimators(problem_a, truth_a_
         assert c20["sigma"] < 0.02  # from 14 h of data alone (a loose prior: the estimate is not pulled back)
         found[name] = (c20["value"], c20["sigma"])
     assert found["batch"][0] == pytest.approx(found["ckf+smoother"][0], abs=0.05 * found["batch"][1])
+
+
+def test_process_noise_per_spacecraft_axis(problem_a, tmp_path):
+    run = Run.model_validate({"problem": str(PROBLEM_A), "process_noise_sigma_mps2": (1e-8, 2e-8, 5e-9)})
+    np.testing.assert_array_equal(run.process_noise_sigma_sc_mps2, [1e-8, 2e-8, 5e-9])
+    np.testing.assert_array_equal(Run.model_validate({"problem": str(PROBLEM_A)}).process_noise_sigma_sc_mps2, [1e-8] * 3)
+    base = Run.model_validate({"problem": str(PROBLEM_A)})
+    derived = odproblem.reweighted(odproblem.ODProblem(*([None] * 7), np.full(3, 1e-8), 4.89, np.zeros(5), (), (), []),
+                                   base, run)
+    np.testing.assert_array_equal(derived.sigma_w, [1e-8, 2e-8, 5e-9])
+    path = tmp_path / "bad.yaml"
+    path.write_text(json.dumps({"problem": str(PROBLEM_A), "process_noise_sigma_mps2": [1e-8, 2e-8]}))
+    with pytest.raises(ConfigError, match="process_noise_sigma_mps2"):
+        load_run(path)
