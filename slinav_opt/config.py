@@ -732,11 +732,13 @@ class Study(_Frozen):
     hours: Annotated[float, Field(gt=0)] | None = Field(None, description="limit every run to the first HOURS of its arc")
     notes: str = Field("", description="markdown the report prints under 'Reading the numbers': the authors' reading "
                                         "of the results, kept with the study so that the report stays regenerated")
-    report: Literal["none", "table6", "budget", "estimators", "weighting", "gravity"] = Field(
+    report: Literal["none", "table6", "budget", "estimators", "weighting", "gravity", "tuning", "consistency"] = Field(
         "none", description="extra tables and figures: table6 (our cells beside the paper's Table 6), "
                             "budget (each variant against the one named baseline), estimators (side by side per cell), "
                             "weighting (heat maps of RMS and NEES over every pair of the pairs axes), gravity "
-                            "(recovered Gm and SH coefficients against the truth, per accelerometer grade)"
+                            "(recovered Gm and SH coefficients against the truth, per accelerometer grade), tuning "
+                            "(the scale-axis value that makes each group of cells consistent, as run and study files), "
+                            "consistency (each cell's NEES and 3-sigma checks)"
     )
     source_dir: str = ""
 

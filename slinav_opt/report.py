@@ -424,7 +424,8 @@ def write_study_extras(out, study, specs, records, cells) -> None:
 
     writer = {"table6": studyreport.table6, "budget": studyreport.budget,
               "estimators": studyreport.estimators, "weighting": sensitivity.weighting,
-              "gravity": sensitivity.gravity}.get(study.report)
+              "gravity": sensitivity.gravity, "tuning": sensitivity.tuning,
+              "consistency": sensitivity.consistency}.get(study.report)
     if writer is not None:
         for name, content in writer(out, study, specs, records, cells).items():
             if isinstance(content, str):

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -304,3 +305,126 @@ def gravity(out, study, specs, records, cells) -> dict:
         lines += ["", "## Reading the numbers", "", study.notes.strip()]
     files["gravity.md"] = "\n".join(lines) + "\n"
     return files
+
+
+# -------------------------------------------------------------- tuning --
+IN3_MIN = 0.97  # errors inside 3 sigma a consistent estimator shows at least (99.7 % expected)
+
+
+def _scale_axis(study) -> str:
+    names = [k for k, v in study.axes.items() if isinstance(v, dict) and set(v) == {"scale"}]
+    if len(names) != 1:
+        raise ValueError("a tuning study needs exactly one scale axis (the knob to tune)")
+    return names[0]
+
+
+def consistent(m: dict) -> bool:
+    return bool(m["consistent"]) and np.isfinite(m["in3"]) and m["in3"] >= IN3_MIN
+
+
+def tuning_choice(study, cells: list[dict]) -> tuple[list[str], list[dict]]:
+    """Per group of cells sharing everything but dsn, estimator and the knob: the knob value that makes every
+    cell of the group consistent (NEES mean in its band, >= 97 % inside 3 sigma) with the smallest mean RMS.
+
+    Every candidate is run on the same profiles (common random numbers), so differences between candidates
+    are not Monte Carlo noise of different draws; a candidate must pass in every cell, not on average.
+    Without a fully consistent candidate the one with most consistent cells (then smallest RMS) is taken.
+    """
+    knob = _scale_axis(study)
+    inner = {"dsn", "estimator", knob}
+    group_cols = [c for c in label_columns(study) if c not in inner]
+    groups: dict = {}
+    for c in cells:
+        groups.setdefault(tuple(c[g] for g in group_cols), {}).setdefault(c[knob], []).append(c)
+    rows = []
+    for key, by_value in groups.items():
+        cands = []
+        for value, members in by_value.items():
+            ms = [cell_metrics(c) for c in members]
+            n_ok = sum(consistent(m) for m in ms)
+            rms = float(np.mean([m["rms_m"] for m in ms]))
+            cands.append((value, n_ok, len(ms), rms))
+        best = min(cands, key=lambda c: (-(c[1] == c[2]), -c[1], c[3]))
+        for value, n_ok, n, rms in sorted(cands, key=lambda c: float(str(c[0]).lstrip("x"))):
+            rows.append({**dict(zip(group_cols, key)), knob: value, "consistent_cells": n_ok, "cells": n,
+                         "mean_rms_m": rms, "chosen": value == best[0]})
+    return group_cols, rows
+
+
+def tuning(out, study, specs, records, cells) -> dict:
+    """tuning.md, candidates.csv, and the recommended settings as run files and a study file of the Table 6 cells."""
+    import os
+
+    import yaml
+
+    from .config import _read_yaml, merge
+
+    knob = _scale_axis(study)
+    group_cols, rows = tuning_choice(study, cells)
+    chosen = [r for r in rows if r["chosen"]]
+    folder = Path(study.source_dir)
+    base_path = (folder / study.base).resolve()
+    rel = (lambda p: os.path.relpath(p, Path(out).resolve()))
+    overlays, files = {}, {"candidates.csv": rows}
+    base = _read_yaml(base_path)
+    lines = ["# Process-noise tuning from consistency", "",
+             f"Knob: `{knob}` (a factor on each cell's own value). A candidate is accepted for a group when every",
+             f"cell of the group (DSN schedule x estimator) has its position NEES mean inside the 95 % band and at least",
+             f"{IN3_MIN:.0%} of its errors inside 3 sigma; among accepted candidates the smallest mean RMS |RTN| wins. All",
+             "candidates share the same profiles (common random numbers).", "",
+             "| " + " | ".join(group_cols) + f" | {knob} | consistent cells | mean RMS [m] | chosen |",
+             "|" + "---|" * (len(group_cols) + 4)]
+    for r in rows:
+        lines.append("| " + " | ".join(str(r[c]) if r[c] != "" else "none" for c in group_cols)
+                     + f" | {r[knob]} | {r['consistent_cells']}/{r['cells']} | {r['mean_rms_m']:.2f} | "
+                     + ("**yes**" if r["chosen"] else "") + " |")
+    for r in chosen:
+        spec = next(s for s in specs if all(str(s.labels.get(c) if s.labels.get(c) is not None else "")
+                                            == str(r[c]) for c in group_cols) and s.labels[knob] == r[knob])
+        run = spec.run
+        label = "_".join(str(r[c]) if r[c] != "" else "dsn-only" for c in group_cols if c != "variant") or "all"
+        overlay = {"problem": rel(run.problem_path().resolve()), "accelerometer_sigma_mps2": run.accelerometer_sigma_mps2,
+                   "measurements": list(run.measurements),
+                   "process_noise_sigma_mps2": (float(run.process_noise_sigma_mps2)
+                                                if isinstance(run.process_noise_sigma_mps2, float)
+                                                else list(run.process_noise_sigma_mps2))}
+        overlays[label] = overlay
+        files[f"run_{label}.yaml"] = (f"# Recommended by the tuning study ({knob} {r[knob]}), written by the tool.\n"
+                                      + yaml.safe_dump(merge(base, {**overlay, "problem": rel(run.problem_path().resolve())}),
+                                                       sort_keys=False))
+    recommended = {"base": rel(base_path), "profiles": study.profiles, "report": "consistency",
+                   "axes": {"cell": overlays, "dsn": ["full", "reduced"], "estimator": ["batch", "ckf"]}}
+    files["recommended.yaml"] = ("# The Table 6 cells with the recommended process noise, written by the tuning study:\n"
+                                 "#   slinav-opt study THIS_FILE --out results/tuning\n"
+                                 + yaml.safe_dump(recommended, sort_keys=False))
+    lines += ["", "Recommended settings: `recommended.yaml` (a study of the Table 6 cells with them) and one run file",
+              "per group (`run_*.yaml`).", ""]
+    if study.notes:
+        lines += ["## Reading the numbers", "", study.notes.strip(), ""]
+    files["tuning.md"] = "\n".join(lines)
+    return files
+
+
+def consistency(out, study, specs, records, cells) -> dict:
+    """consistency.md: per cell, NEES mean against its band, the 3-sigma fraction, and pass / fail."""
+    cols = label_columns(study)
+    lines = ["# Consistency of the cells", "",
+             f"NEES mean inside its 95 % band (see slinav_opt/sensitivity.py) and at least {IN3_MIN:.0%} of the errors "
+             "inside 3 sigma.", "", "| " + " | ".join(cols) + " | RMS R/T/N [m] | NEES mean | band | in 3 sigma | ok |",
+             "|" + "---|" * (len(cols) + 5)]
+    rows, n_ok = [], 0
+    for c in cells:
+        m = cell_metrics(c)
+        band = nees_band(m["ok_runs"]) if m["ok_runs"] else (math.nan, math.nan)
+        ok = consistent(m)
+        n_ok += ok
+        rms = "/".join(f"{float(c[f'rms_{a}_m']):.2f}" if c[f"rms_{a}_m"] != "" else "-" for a in "rtn")
+        lines.append("| " + " | ".join(str(c[k]) if c[k] != "" else "none" for k in cols)
+                     + f" | {rms} | {m['nees']:.2f} | {band[0]:.2f}..{band[1]:.2f} | {m['in3']:.3f} | "
+                     + ("yes" if ok else "**no**") + " |")
+        rows.append({**{k: c[k] for k in cols}, "rms_m": m["rms_m"], "nees_mean": m["nees"], "nees_low": band[0],
+                     "nees_high": band[1], "within_3sigma_fraction": m["in3"], "consistent": ok})
+    lines += ["", f"{n_ok} of {len(cells)} cells consistent.", ""]
+    if study.notes:
+        lines += ["## Reading the numbers", "", study.notes.strip(), ""]
+    return {"consistency.md": "\n".join(lines), "consistency.csv": rows}

@@ -111,3 +111,23 @@ def test_gravity_rows_errors_against_the_truth_world(problem_a):
     assert c20["rms_normalized_error"] == pytest.approx(np.sqrt(5e-8) / 2e-4)
     gm = rows["gm"]  # the filter's Gm is 0.15 % high; estimating -0.15 % recovers the truth
     assert gm["mean_error"] == pytest.approx(filt.gm_m3ps2 * (1 - 0.0015) - problem_a.bennu.gm_m3ps2, abs=1e-12)
+
+
+def test_tuning_takes_the_smallest_rms_level_consistent_in_every_cell():
+    from slinav_opt import sensitivity
+
+    axes = {"orbit": {"A": {}}, "dsn": ["full", "reduced"], "estimator": ["batch", "ckf"],
+            "process_noise_sigma_mps2": {"scale": [1.0, 3.16, 10.0]}}
+    study = SimpleNamespace(axes=axes, pairs={}, variants={}, profiles=10, notes="")
+    nees = {"x1": {"batch": 3.0, "ckf": 6.0}, "x3.16": {"batch": 2.5, "ckf": 3.5}, "x10": {"batch": 2.0, "ckf": 2.5}}
+    rms = {"x1": 1.0, "x3.16": 1.2, "x10": 1.5}
+    cells = [{"orbit": "A", "dsn": d, "estimator": e, "process_noise_sigma_mps2": k, "rms_r_m": rms[k], "rms_t_m": 0.0,
+              "rms_n_m": 0.0, "nees_mean": nees[k][e], "within_3sigma_fraction": 0.99, "n_runs": 10, "n_failed": 0}
+             for k in nees for d in ("full", "reduced") for e in ("batch", "ckf")]
+    cols, rows = sensitivity.tuning_choice(study, cells)
+    assert cols == ["orbit"]
+    chosen = [r for r in rows if r["chosen"]]
+    assert len(chosen) == 1 and chosen[0]["process_noise_sigma_mps2"] == "x3.16"  # x1 fails the CKF, x10 costs RMS
+    assert [r["consistent_cells"] for r in rows] == [2, 4, 4]
+    report = sensitivity.consistency(None, study, [], {}, cells)
+    assert sum(r["consistent"] for r in report["consistency.csv"]) == 10
