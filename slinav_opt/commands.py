@@ -322,8 +322,18 @@ def _study_folder(out: Path) -> None:
         if "study" not in cmd:
             raise _input_error(f"--out {out}: holds the output of another command ({' '.join(cmd[:3])}); "
                                "give a new folder for the study")
-    elif out.is_dir() and any(out.iterdir()) and not (out / "runs").is_dir():
+    elif out.is_dir() and not (out / "runs").is_dir() and not all(_is_study(p) for p in out.iterdir()):
         raise _input_error(f"--out {out}: not empty and not a study folder; give a new folder for the study")
+
+
+def _is_study(path: Path) -> bool:
+    """A folder a study wrote (studies may nest, e.g. a tuning search inside the folder of its result)."""
+    import json
+
+    try:
+        return path.is_dir() and "study" in json.loads((path / "manifest.json").read_text()).get("command", [])
+    except (OSError, ValueError):
+        return path.is_dir() and (path / "runs").is_dir()
 
 
 def _cmd_study(args) -> int:

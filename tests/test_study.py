@@ -191,3 +191,14 @@ def test_reweighted_problem_equals_a_fresh_build(problem_a, tmp_path):
     e1, e2 = runner.solve(derived, other, "batch"), runner.solve(fresh, other, "batch")
     assert np.abs(e1.x[:, :3] - e2.x[:, :3]).max() < 1e-6
     assert odproblem.reweighted(prob, run, run) is prob
+
+
+def test_a_study_folder_may_hold_nested_studies(tmp_path):
+    from slinav_opt import commands
+
+    outer = tmp_path / "tuning"
+    (outer / "search" / "runs").mkdir(parents=True)
+    commands._study_folder(outer)  # only a nested study inside: fine
+    (outer / "notes.txt").write_text("x")
+    with pytest.raises(Exception, match="not a study folder"):
+        commands._study_folder(outer)
