@@ -104,17 +104,20 @@ def heat_map(group_label: str, pairs: dict, metric: str):
     n = len(pairs)
     ncols = min(3, n)
     nrows = math.ceil(n / ncols)
-    fig, axes = figure(nrows, ncols, figsize=(4.4 * ncols, 3.9 * nrows), squeeze=False)
+    fig, axes = figure(nrows, ncols, figsize=(4.6 * ncols, 4.0 * nrows), squeeze=False, constrained_layout=True)
     values = [m[metric] for va, vb, g in pairs.values() for row in g for m in row if m is not None
               and np.isfinite(m[metric])]
     if metric == "rms_m":
-        norm, cmap, unit = LogNorm(min(values), max(values)), "viridis", "RMS |RTN| [m]"
-    else:
-        lo, hi = min(values + [1.0]), max(values + [9.0])
-        norm, cmap, unit = TwoSlopeNorm(3.0, lo, hi), "coolwarm", "NEES mean (3 = consistent)"
+        norm, cmap, unit = LogNorm(min(values), max(values)), "viridis", "RMS of the position error [m]"
+        shown = (lambda v: v)
+    else:  # log10 of NEES on a diverging scale centred on 3: a factor 2 off reads the same above and below
+        lo, hi = math.log10(min(values + [1.0])), math.log10(max(values + [9.0]))
+        norm, cmap, unit = TwoSlopeNorm(math.log10(3.0), lo, hi), "coolwarm", "NEES mean (log scale, 3 = consistent)"
+        shown = (lambda v: math.log10(v))
     image = None
     for ax, ((a, b), (va, vb, grid)) in zip(axes.ravel(), pairs.items()):
-        z = np.array([[np.nan if m is None else m[metric] for m in row] for row in grid])
+        z = np.array([[np.nan if m is None or not np.isfinite(m[metric]) else shown(m[metric]) for m in row]
+                      for row in grid])
         image = ax.imshow(z, origin="lower", cmap=cmap, norm=norm, aspect="auto")
         for i, j in itertools.product(range(len(va)), range(len(vb))):
             m = grid[i][j]
@@ -130,7 +133,10 @@ def heat_map(group_label: str, pairs: dict, metric: str):
         ax.set_ylabel(_short(a))
     for ax in axes.ravel()[n:]:
         ax.set_visible(False)
-    fig.colorbar(image, ax=axes.ravel().tolist(), shrink=0.8, label=unit)
+    bar = fig.colorbar(image, ax=axes.ravel().tolist(), shrink=0.8, label=unit)
+    if metric != "rms_m":
+        ticks = [t for t in (1, 2, 3, 5, 10, 30, 100, 300, 1000, 3000, 10000) if lo <= math.log10(t) <= hi]
+        bar.set_ticks([math.log10(t) for t in ticks], labels=[str(t) for t in ticks])
     fig.suptitle(f"{group_label}: {unit}; black outline = NEES mean inside its 95 % band (other knobs at nominal)",
                  fontsize=10)
     return fig
@@ -147,7 +153,8 @@ def weighting(out, study, specs, records, cells) -> dict:
     knobs = list(study.pairs)
     files: dict = {}
     lines = ["# Measurement weighting and process noise", "",
-             "Heat maps of the RMS position error magnitude and the NEES mean over every pair of knobs, the other "
+             "Heat maps of the RMS position error magnitude sqrt(R^2 + T^2 + N^2) and the NEES mean over every pair of "
+             "knobs (sigma multipliers: above 1 the type counts less), the other "
              "knobs at nominal; a black outline marks a cell whose NEES mean lies inside its 95 % band "
              f"(widest honest band, see slinav_opt/sensitivity.py; {nees_band(study.profiles)[0]:.2f}.."
              f"{nees_band(study.profiles)[1]:.2f} for {study.profiles} profiles).", ""]
@@ -172,7 +179,7 @@ def weighting(out, study, specs, records, cells) -> dict:
         cons = {k: m for k, m in finite.items() if m["consistent"]}
         best_c = min(cons.items(), key=lambda kv: kv[1]["rms_m"]) if cons else None
         lines += [f"## {label}", "", f"![RMS]({f'rms_{slug}.png'}) ![NEES]({f'nees_{slug}.png'})", "",
-                  "| | setting | RMS |RTN| [m] | NEES mean | in 3 sigma |", "|---|---|---|---|---|"]
+                  "| | setting | RMS position error [m] | NEES mean | in 3 sigma |", "|---|---|---|---|---|"]
         for name, item in (("nominal", nominal), ("best RMS", best), ("best consistent", best_c)):
             if item is None:
                 lines.append(f"| {name} | none | | | |")
