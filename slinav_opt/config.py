@@ -624,6 +624,16 @@ def _read_yaml(path: Path) -> dict:
     return data
 
 
+def read_mapping(path: Path) -> dict:
+    """A YAML file's top-level mapping, read strictly (duplicate keys, aliases, 1e-9 as a number)."""
+    return _read_yaml(Path(path))
+
+
+def to_yaml(data: dict) -> str:
+    """YAML text of plain data (mappings in their order), for files the tool writes (recommended run files)."""
+    return yaml.safe_dump(data, sort_keys=False)
+
+
 def _validate(model: type[BaseModel], data: dict, path: Path):
     if "source_dir" in data:
         raise ConfigError(f"{path}: source_dir: set by the loader, not allowed in files")

@@ -362,9 +362,7 @@ def tuning(out, study, specs, records, cells) -> dict:
     """tuning.md, candidates.csv, and the recommended settings as run files and a study file of the Table 6 cells."""
     import os
 
-    import yaml
-
-    from .config import _read_yaml, merge
+    from .config import merge, read_mapping, to_yaml
 
     knob = _scale_axis(study)
     group_cols, rows = tuning_choice(study, cells)
@@ -373,7 +371,7 @@ def tuning(out, study, specs, records, cells) -> dict:
     base_path = (folder / study.base).resolve()
     rel = (lambda p: os.path.relpath(p, Path(out).resolve()))
     overlays, files = {}, {"candidates.csv": rows}
-    base = _read_yaml(base_path)
+    base = read_mapping(base_path)
     lines = ["# Process-noise tuning from consistency", "",
              f"Knob: `{knob}` (a factor on each cell's own value). A candidate is accepted for a group when every",
              f"cell of the group (DSN schedule x estimator) has its position NEES mean inside the 95 % band and at least",
@@ -397,13 +395,12 @@ def tuning(out, study, specs, records, cells) -> dict:
                                                 else list(run.process_noise_sigma_mps2))}
         overlays[label] = overlay
         files[f"run_{label}.yaml"] = (f"# Recommended by the tuning study ({knob} {r[knob]}), written by the tool.\n"
-                                      + yaml.safe_dump(merge(base, {**overlay, "problem": rel(run.problem_path().resolve())}),
-                                                       sort_keys=False))
+                                      + to_yaml(merge(base, {**overlay, "problem": rel(run.problem_path().resolve())})))
     recommended = {"base": rel(base_path), "profiles": study.profiles, "report": "consistency",
                    "axes": {"cell": overlays, "dsn": ["full", "reduced"], "estimator": ["batch", "ckf"]}}
     files["recommended.yaml"] = ("# The Table 6 cells with the recommended process noise, written by the tuning study:\n"
                                  "#   slinav-opt study THIS_FILE --out results/tuning\n"
-                                 + yaml.safe_dump(recommended, sort_keys=False))
+                                 + to_yaml(recommended))
     lines += ["", "Recommended settings: `recommended.yaml` (a study of the Table 6 cells with them) and one run file",
               "per group (`run_*.yaml`).", ""]
     if study.notes:
