@@ -32,6 +32,10 @@ def estimate(prob: odproblem.ODProblem, smoother: bool = True, edit_sigma=None, 
         t = time.perf_counter()
         lin = odproblem.linearize(prob, x_lin, w_lin, p_lin)
         timings["linearize_s"] += time.perf_counter() - t
+        if not _finite(lin):
+            return _failed(prob, smoother, x_lin, w_lin, p_lin, passes, time.perf_counter() - t0, timings,
+                           f"pass {passes}: the linearization along the reference is not finite (the reference "
+                           "trajectory diverged); no estimate")
         t = time.perf_counter()
         res = chain.run(lin, prob, smooth=smoother, edit_sigma=edit_sigma, consider=prob.considered)
         timings["filter_s"] += time.perf_counter() - t - res.smoother_s
@@ -59,3 +63,16 @@ def estimate(prob: odproblem.ODProblem, smoother: bool = True, edit_sigma=None, 
     elapsed = time.perf_counter() - t0
     return Estimate(name, prob.et_nodes_s, x, cov[:, :6, :6], w, param_report(prob, p, cov_p), resid, True, passes,
                     elapsed, timings, f"{res.rows_used} rows processed, {res.rows_edited} edited", res.nis)
+
+
+def _finite(lin) -> bool:
+    """Every transition and measurement row of a linearization is a finite number."""
+    arrays = [lin.A, lin.B, lin.C, lin.defect] + [a for row in lin.rows for a in row[1:5]]
+    return all(np.isfinite(a).all() for a in arrays)
+
+
+def _failed(prob, smoother, x, w, p, passes, elapsed, timings, message) -> Estimate:
+    """A CKF that could not run: reported as not converged (a failed estimate, exit 3), never as numbers."""
+    n = len(x)
+    return Estimate("ckf+smoother" if smoother else "ckf", prob.et_nodes_s, x, np.full((n, 6, 6), np.nan), w,
+                    param_report(prob, p), {}, False, passes, elapsed, timings, message)

@@ -1,5 +1,7 @@
 """Batch = smoother on a linear-Gaussian problem; the batch covariance = the KKT inverse."""
 
+from types import SimpleNamespace
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -112,3 +114,15 @@ def test_filter_is_consistent_on_the_linear_problem():
 
     lo, hi = stats.chi2.ppf([0.005, 0.995], 240)
     assert lo < total < hi
+
+
+def test_a_diverged_reference_is_a_failed_estimate_not_an_exception():
+    from slinav_opt.runner import check
+
+    prob, _ = linear_problem(n=20)
+    prob.x_ref = prob.x_ref.copy()
+    prob.x_ref[7, 0] = np.nan
+    est = kalman.estimate(prob, smoother=True)
+    assert not est.converged and "not finite" in est.message
+    status, reason = check(est, SimpleNamespace(postfit_max_rms_sigma=3.0))
+    assert status == "failed" and "did not converge" in reason
