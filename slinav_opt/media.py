@@ -31,8 +31,9 @@ from .constants import EARTH_EQUATORIAL_RADIUS_M, SPEED_OF_LIGHT_MPS
 
 IONO_SHELL_HEIGHT_M = 350e3
 IONO_M_PER_TECU_HZ2 = 40.3e16  # group delay (m) of 1 TEC unit (1e16 e/m^2) at 1 Hz
-TURNAROUND = {"S": 240.0 / 221.0, "X": 880.0 / 749.0}  # DSN 810-005 module 201
-RANGE_UNITS_PER_S = {"S": 0.5, "X": 221.0 / 1498.0}  # RU per second of round-trip light time per Hz of uplink (Moyer 2000, ch. 13)
+# Exact ratios (numerator, denominator) per uplink band: tdm.py converts with them in decimal arithmetic.
+TURNAROUND_RATIO = {"S": (240, 221), "X": (880, 749)}  # downlink / uplink frequency, DSN 810-005 module 201
+RANGE_UNIT_FACTOR = {"S": (1, 2), "X": (221, 1498)}  # RU per second of round-trip light time per Hz of uplink (Moyer 2000, ch. 13)
 
 
 def uplink_band(uplink_hz: float) -> str:
@@ -45,12 +46,14 @@ def uplink_band(uplink_hz: float) -> str:
 
 
 def turnaround_ratio(uplink_hz: float) -> float:
-    return TURNAROUND[uplink_band(uplink_hz)]
+    num, den = TURNAROUND_RATIO[uplink_band(uplink_hz)]
+    return num / den
 
 
 def range_units_per_m(uplink_hz: float) -> float:
     """RU per metre of one-way-equivalent range: F f_T (2 / c), F = 1/2 at S band, 221/1498 at X band."""
-    return RANGE_UNITS_PER_S[uplink_band(uplink_hz)] * uplink_hz * 2.0 / SPEED_OF_LIGHT_MPS
+    num, den = RANGE_UNIT_FACTOR[uplink_band(uplink_hz)]
+    return num / den * uplink_hz * 2.0 / SPEED_OF_LIGHT_MPS
 
 
 def geodetic(itrf93_m) -> tuple[float, float]:
@@ -91,8 +94,9 @@ class MediaModel:
     delay_s: dict  # station -> station + spacecraft round-trip delay (s)
 
     @property
-    def active(self) -> bool:
-        return bool(self.zenith_m) or self.tecu > 0 or any(v > 0 for v in self.delay_s.values())
+    def has_media(self) -> bool:
+        """Any troposphere or ionosphere: elevations are needed."""
+        return bool(self.zenith_m) or self.tecu > 0
 
 
 def media_model(problem) -> MediaModel:
@@ -105,44 +109,37 @@ def media_model(problem) -> MediaModel:
     return MediaModel(zen, trk.ionosphere_zenith_tecu, trk.uplink_hz, trk.uplink_hz * turnaround_ratio(trk.uplink_hz), delays)
 
 
-def _legs(media: MediaModel, station: str, el_up, el_down):
-    """Group-delay sum (m) of both legs from the troposphere and ionosphere."""
-    total = np.zeros(np.shape(el_down))
+def _legs(media: MediaModel, eph, station: str, lt) -> tuple[np.ndarray, np.ndarray]:
+    """(troposphere, ionosphere group) delay (m) of both legs together, each leg at its own elevation."""
+    el_up = eph.elevation_rad(station, lt.x_transmit_s + eph.t_ref)
+    el_down = eph.elevation_rad(station, lt.et_receive_s)
+    tropo = np.zeros(np.shape(el_down))
     z = media.zenith_m.get(station)
     if z:
-        total = total + z * (black_eisner(el_up) + black_eisner(el_down))
+        tropo = z * (black_eisner(el_up) + black_eisner(el_down))
+    iono = np.zeros(np.shape(el_down))
     if media.tecu > 0:
         k = IONO_M_PER_TECU_HZ2 * media.tecu
-        total = total + k * (iono_mapping(el_up) / media.uplink_hz**2 + iono_mapping(el_down) / media.downlink_hz**2)
-    return total
-
-
-def _iono(media: MediaModel, el_up, el_down):
-    if media.tecu <= 0:
-        return np.zeros(np.shape(el_down))
-    k = IONO_M_PER_TECU_HZ2 * media.tecu
-    return k * (iono_mapping(el_up) / media.uplink_hz**2 + iono_mapping(el_down) / media.downlink_hz**2)
-
-
-def _elevations(eph, station, lt):
-    return eph.elevation_rad(station, lt.x_transmit_s + eph.t_ref), eph.elevation_rad(station, lt.et_receive_s)
+        iono = k * (iono_mapping(el_up) / media.uplink_hz**2 + iono_mapping(el_down) / media.downlink_hz**2)
+    return tropo, iono
 
 
 def range_correction_m(media: MediaModel, eph, station: str, lt):
     """One-way-equivalent range correction (m) of two-way ranges with these light-time solutions."""
     out = np.full(len(lt.et_receive_s), 0.5 * SPEED_OF_LIGHT_MPS * media.delay_s.get(station, 0.0))
-    if media.zenith_m or media.tecu > 0:
-        out = out + 0.5 * _legs(media, station, *_elevations(eph, station, lt))
+    if media.has_media:
+        tropo, iono = _legs(media, eph, station, lt)
+        out = out + 0.5 * (tropo + iono)  # group delays lengthen the range
     return out
 
 
 def doppler_correction_mps(media: MediaModel, eph, station: str, lt_end, lt_start, count_s: float):
     """Doppler correction (m/s): the change over the count of the phase path (troposphere delay, ionosphere advance)."""
-    if not (media.zenith_m or media.tecu > 0):
+    if not media.has_media:
         return np.zeros(len(lt_end.et_receive_s))
 
     def phase(lt):
-        el = _elevations(eph, station, lt)
-        return 0.5 * (_legs(media, station, *el) - 2.0 * _iono(media, *el))
+        tropo, iono = _legs(media, eph, station, lt)
+        return 0.5 * (tropo - iono)  # the ionosphere advances the phase by what it delays the group
 
     return (phase(lt_end) - phase(lt_start)) / count_s

@@ -65,13 +65,13 @@ _C = Decimal(repr(SPEED_OF_LIGHT_MPS))
 
 
 def _turnaround(uplink_hz: float) -> tuple[int, int]:
-    return {"S": (240, 221), "X": (880, 749)}[media.uplink_band(uplink_hz)]
+    return media.TURNAROUND_RATIO[media.uplink_band(uplink_hz)]
 
 
 def _ru_per_m(uplink_hz: Decimal) -> Decimal:
     """RU per metre of one-way-equivalent range, exactly as media.range_units_per_m but in decimal."""
-    f = Decimal(221) / Decimal(1498) if media.uplink_band(float(uplink_hz)) == "X" else Decimal(1) / Decimal(2)
-    return f * uplink_hz * 2 / _C
+    num, den = media.RANGE_UNIT_FACTOR[media.uplink_band(float(uplink_hz))]
+    return Decimal(num) / Decimal(den) * uplink_hz * 2 / _C
 
 
 def _ru(range_m: float, uplink_hz: float) -> str:
