@@ -329,8 +329,6 @@ class BatchSettings(_Frozen):
 
 
 GRAVITY_COEFFICIENT = __import__("re").compile(r"^([cs])([2-4])([0-4])$")
-PARAMETER_UNITS = {"gm": "relative", "srp_scale": "relative", "accel_bias": "m/s^2 per axis",
-                   "gravity": "normalized coefficient"}
 
 
 def parameter_kind(name: str) -> str | None:
@@ -707,17 +705,16 @@ def resolve_run(run: Run, path: Path) -> tuple[Run, Problem]:
     for key, value in named:
         if value is not None and not run.resolve(value).is_file():
             raise ConfigError(f"{path}: {key}: file not found: {run.resolve(value)}")
-    problem_degree = None
+    problem = load_problem(run.problem_path(), run.problem_overrides)
     for name in run.parameters:
         m = GRAVITY_COEFFICIENT.match(name)
-        if m:
-            problem_degree = problem_degree or load_problem(run.problem_path(), run.problem_overrides).filter.gravity_degree
-            if int(m.group(2)) > problem_degree:
-                raise ConfigError(f"{path}: parameters.{name}: degree {m.group(2)} is above the filter's gravity field "
-                                  f"(filter.gravity_degree {problem_degree}); raise it in the problem or its overrides")
+        if m and int(m.group(2)) > problem.filter.gravity_degree:
+            raise ConfigError(f"{path}: parameters.{name}: degree {m.group(2)} is above the filter's gravity field "
+                              f"(filter.gravity_degree {problem.filter.gravity_degree}); raise it in the problem or "
+                              "its overrides")
     if "accelerometer" in run.measurements and run.accelerometer_sigma_mps2 is None:
         run = run.model_copy(update={"measurements": tuple(m for m in run.measurements if m != "accelerometer")})
-    return run, load_problem(run.problem_path(), run.problem_overrides)
+    return run, problem
 
 
 # ------------------------------------------------------------------ study --
@@ -769,11 +766,19 @@ class Study(_Frozen):
         return self
 
 
+def is_scale_axis(spec) -> bool:
+    """An axis written {scale: [factors]}: a factor on each cell's own value."""
+    return isinstance(spec, dict) and set(spec) == {"scale"}
+
+
 def axis_values(spec) -> list:
-    """The labels of an axis: its values, the names of its overlays, or its scale factors."""
-    if isinstance(spec, dict):
-        return list(spec["scale"]) if set(spec) == {"scale"} else list(spec)
-    return list(spec)
+    """The values of an axis: its values, the names of its overlays, or its scale factors."""
+    return list(spec["scale"]) if is_scale_axis(spec) else list(spec)
+
+
+def axis_label(spec, value):
+    """How a cell names its value of an axis (scale factors as x0.1, x1, ...)."""
+    return f"x{value:g}" if is_scale_axis(spec) else value
 
 
 def _dig(data: dict, key: str):
@@ -828,7 +833,7 @@ def load_study(path: str | Path):
             scales = []
             for key, value in zip(names, combo):
                 named = study.axes[key]
-                if isinstance(named, dict) and set(named) == {"scale"}:
+                if is_scale_axis(named):
                     scales.append((key, value))
                     continue
                 layer = named[value] if isinstance(named, dict) else _dotted(key, value)
@@ -850,7 +855,6 @@ def load_study(path: str | Path):
                 run, problem = resolve_run(run, base_path)
             except ConfigError as exc:
                 raise ConfigError(f"{path}: {where} ({label}): {exc}") from None
-            scaled = {k for k, _ in scales}
-            labels = {"variant": vname, **{k: f"x{v:g}" if k in scaled else v for k, v in zip(names, combo)}}
+            labels = {"variant": vname, **{k: axis_label(study.axes[k], v) for k, v in zip(names, combo)}}
             cells.append((labels, run, problem))
     return study, cells

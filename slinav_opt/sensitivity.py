@@ -20,8 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import GRAVITY_COEFFICIENT, axis_values
+from .config import GRAVITY_COEFFICIENT, axis_label, axis_values, is_scale_axis
 from .study import label_columns
+from .studyreport import GRADES
 
 
 def nees_band(profiles: int, dof: int = 3, level: float = 0.95) -> tuple[float, float]:
@@ -34,15 +35,11 @@ def nees_band(profiles: int, dof: int = 3, level: float = 0.95) -> tuple[float, 
 
 
 def _labels(study, key) -> list:
-    spec = study.axes[key]
-    scale = isinstance(spec, dict) and set(spec) == {"scale"}
-    return [f"x{v:g}" if scale else v for v in axis_values(spec)]
+    return [axis_label(study.axes[key], v) for v in axis_values(study.axes[key])]
 
 
 def _nominal(study, key):
-    spec = study.axes[key]
-    v = study.pairs[key]
-    return f"x{v:g}" if isinstance(spec, dict) and set(spec) == {"scale"} else v
+    return axis_label(study.axes[key], study.pairs[key])
 
 
 def _same(a, b) -> bool:
@@ -198,9 +195,6 @@ def weighting(out, study, specs, records, cells) -> dict:
 
 
 # ------------------------------------------------------------- gravity --
-GRADE_ORDER = (None, 1e-8, 1e-9, 1e-10)
-
-
 def _grade_label(g) -> str:
     return "DSN only" if g in (None, "") else f"{float(g):g}"
 
@@ -235,8 +229,8 @@ def gravity_rows(specs, records) -> list[dict]:
                 truth_v, value, sigma = float(arr_t[n, m]), float(arr_f[n, m]) + par["value"], par["sigma"]
             groups.setdefault((p.name, g, s.run.estimator, name), []).append((value - truth_v, sigma, truth_v))
     rows = []
-    for (pname, g, est, name), vals in sorted(groups.items(), key=lambda kv: (kv[0][0], GRADE_ORDER.index(kv[0][1])
-                                                                              if kv[0][1] in GRADE_ORDER else 9,
+    for (pname, g, est, name), vals in sorted(groups.items(), key=lambda kv: (kv[0][0], GRADES.index(kv[0][1])
+                                                                              if kv[0][1] in GRADES else 9,
                                                                               kv[0][2], kv[0][3])):
         err = np.array([v[0] for v in vals])
         sig = np.array([v[1] for v in vals])
@@ -255,7 +249,7 @@ def gravity_figure(rows, problem_name):
     if not coeffs:
         return None
     fig, axes = figure(1, len(coeffs), figsize=(3.4 * len(coeffs), 3.6), squeeze=False)
-    grades = [g for g in GRADE_ORDER if any((r["accel_sigma_mps2"] or None) == g for r in mine)]
+    grades = [g for g in GRADES if any((r["accel_sigma_mps2"] or None) == g for r in mine)]
     x = np.arange(len(grades))
     for ax, c in zip(axes[0], coeffs):
         for est, colour in (("batch", "tab:blue"), ("ckf", "tab:orange"), ("ckf+smoother", "tab:green")):
@@ -299,8 +293,8 @@ def gravity(out, study, specs, records, cells) -> dict:
                 by = {(r["accel_sigma_mps2"] or None): r for r in mine if r["estimator"] == est and r["coefficient"] == c}
                 base = by.get(None)
                 ratios = [f"{by[g]['mean_formal_sigma'] / base['mean_formal_sigma']:.2f}" if base and g in by else ""
-                          for g in GRADE_ORDER[1:]]
-                norm = " / ".join(f"{by[g]['rms_normalized_error']:.2f}" for g in GRADE_ORDER if g in by)
+                          for g in GRADES[1:]]
+                norm = " / ".join(f"{by[g]['rms_normalized_error']:.2f}" for g in GRADES if g in by)
                 lines.append(f"| {est} | {c} | {base['mean_formal_sigma']:.3g} | " if base else f"| {est} | {c} | | ")
                 lines[-1] += " | ".join(ratios) + f" | {norm} |"
         lines.append("")
@@ -319,7 +313,7 @@ IN3_MIN = 0.97  # errors inside 3 sigma a consistent estimator shows at least (9
 
 
 def _scale_axis(study) -> str:
-    names = [k for k, v in study.axes.items() if isinstance(v, dict) and set(v) == {"scale"}]
+    names = [k for k, v in study.axes.items() if is_scale_axis(v)]
     if len(names) != 1:
         raise ValueError("a tuning study needs exactly one scale axis (the knob to tune)")
     return names[0]
