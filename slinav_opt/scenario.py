@@ -171,21 +171,17 @@ def build(problem, run, progress=None, truth_world: truth.Truth | None = None, c
     if checked is None and run.observations_tdm is not None:  # simulated data are checked after simulation below
         checked = precheck(problem, run)
     if run.truthless:
-        return _truthless(problem, run, et0, et1, checked, say)
-    if truth_world is None:
-        if run.truth_kernels is not None:
-            k = run.truth_kernels
-            say("sampling ephemerides")
-            eph = ephemeris.build_arc_ephemeris(problem, et0, et1)
-            say("reading the truth from SPK + CK")
-            truth_world = truth.read_kernels(problem, run.resolve(k.spk), run.resolve(k.ck), run.resolve(k.sclk), et0, et1, eph)
-        else:
-            truth_world = simulated_world(problem, et0, et1, say)
-    eph = truth_world.eph
+        truth_world = None
+        eph, attitude = _knowledge_without_truth(problem, run, et0, et1, say)
+    else:
+        if truth_world is None:
+            truth_world = _truth(problem, run, et0, et1, say)
+        eph, attitude = truth_world.eph, AttitudeKnowledge(truth=truth_world)
     dropped = {}
     if run.observations_tdm is not None:
         obs, dropped = checked
-        say(f"read {len(obs.kind)} DSN points and {len(obs.dv_et_s)} accelerometer samples from {run.observations_tdm}")
+        say(f"read {len(obs.kind)} DSN points and {len(obs.dv_et_s)} accelerometer samples from {run.observations_tdm}"
+            + (" (no truth: residuals, covariances and parameters only)" if run.truthless else ""))
         if any(dropped.values()):
             say("dropped observations outside the arc: " + ", ".join(f"{k} {v}" for k, v in dropped.items() if v))
     else:
@@ -195,29 +191,33 @@ def build(problem, run, progress=None, truth_world: truth.Truth | None = None, c
         obs = tracking.simulate(problem, run, eph, truth_world, passes, run.seed, ephemeris.utc_second_grid)
     used = obs.select(run.measurements, _dropped_passes(problem, run))
     _check_types(run, used, et0, et1)
-    return Scenario(problem, run, et0, et1, eph, truth_world, obs, used, dropped, AttitudeKnowledge(truth=truth_world),
-                    a_priori_state(problem, run, et0))
+    return Scenario(problem, run, et0, et1, eph, truth_world, obs, used, dropped, attitude, a_priori_state(problem, run, et0))
 
 
-def _truthless(problem, run, et0, et1, checked, say) -> Scenario:
-    """A run on observations alone: the a priori from the run file, the attitude from a CK or the profile."""
-    obs, dropped = checked
-    say(f"read {len(obs.kind)} DSN points and {len(obs.dv_et_s)} accelerometer samples from {run.observations_tdm} "
-        "(no truth: residuals, covariances and parameters only)")
+def _truth(problem, run, et0, et1, say) -> truth.Truth:
+    """The truth world of a run: read from its truth kernels, or simulated (and cached)."""
+    if run.truth_kernels is None:
+        return simulated_world(problem, et0, et1, say)
+    k = run.truth_kernels
     say("sampling ephemerides")
     eph = ephemeris.build_arc_ephemeris(problem, et0, et1)
-    if run.attitude_kernels is not None:
-        ephemeris.load_kernels([run.resolve(run.attitude_kernels.sclk), run.resolve(run.attitude_kernels.ck)])
-        att = AttitudeKnowledge(from_ck=True)
-        try:
-            att([et0, et1])
-        except truth.TruthError as exc:
-            raise DataError(f"attitude_kernels.ck: {exc}") from None
-    else:
-        att = AttitudeKnowledge(schedule=AttitudeSchedule.from_config(problem.attitude, et0, et1), eph=eph)
-    used = obs.select(run.measurements, _dropped_passes(problem, run))
-    _check_types(run, used, et0, et1)
-    return Scenario(problem, run, et0, et1, eph, None, obs, used, dropped, att, a_priori_state(problem, run, et0))
+    say("reading the truth from SPK + CK")
+    return truth.read_kernels(problem, run.resolve(k.spk), run.resolve(k.ck), run.resolve(k.sclk), et0, et1, eph)
+
+
+def _knowledge_without_truth(problem, run, et0, et1, say):
+    """(ephemeris, attitude knowledge) of a run on observations alone: the attitude from a CK or the profile."""
+    say("sampling ephemerides")
+    eph = ephemeris.build_arc_ephemeris(problem, et0, et1)
+    if run.attitude_kernels is None:
+        return eph, AttitudeKnowledge(schedule=AttitudeSchedule.from_config(problem.attitude, et0, et1), eph=eph)
+    ephemeris.load_kernels([run.resolve(run.attitude_kernels.sclk), run.resolve(run.attitude_kernels.ck)])
+    att = AttitudeKnowledge(from_ck=True)
+    try:
+        att([et0, et1])
+    except truth.TruthError as exc:
+        raise DataError(f"attitude_kernels.ck: {exc}") from None
+    return eph, att
 
 
 def _inside_arc(obs, eph, et0: float, et1: float):
