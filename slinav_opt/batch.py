@@ -278,10 +278,8 @@ def _solve_gn(prob: odproblem.ODProblem, settings, progress=None, edit_sigma=Non
     timings = {"build_s": build_s, "solve_s": solve_s, "covariance_s": cov_s, "total_s": total,
                "gn_consistency_m": float(np.abs(res.mean[:, :3]).max())}
     est = list(prob.estimated)
-    out = Estimate("batch", prob.et_nodes_s, x, cov[:, :6, :6], w, param_report(prob, p, cov[-1, 9:, 9:] if est else None),
-                   resid, ok, iters, total, timings, message)
-    out.variance_factors = factors
-    return out
+    return Estimate("batch", prob.et_nodes_s, x, cov[:, :6, :6], w, param_report(prob, p, cov[-1, 9:, 9:] if est else None),
+                    resid, ok, iters, total, timings, message, variance_factors=factors)
 
 
 def variance_components(prob, lin, res) -> dict:

@@ -309,16 +309,23 @@ def _args_study(p):
     p.add_argument("--retry-failed", action="store_true", help="run again the runs recorded as failed")
 
 
-def _study_folder(out: Path) -> None:
-    """A study folder holds a study's files only: refuse one that another command wrote."""
+def _written_by(folder: Path) -> list | None:
+    """The command line in a folder's manifest.json; [] if it cannot be read, None if there is none."""
     import json
 
-    man = out / "manifest.json"
-    if man.is_file():
-        try:
-            cmd = json.loads(man.read_text()).get("command", [])
-        except (OSError, ValueError):
-            cmd = []
+    man = folder / "manifest.json"
+    if not man.is_file():
+        return None
+    try:
+        return json.loads(man.read_text()).get("command", [])
+    except (OSError, ValueError):
+        return []
+
+
+def _study_folder(out: Path) -> None:
+    """A study folder holds a study's files only: refuse one that another command wrote."""
+    cmd = _written_by(out)
+    if cmd is not None:
         if "study" not in cmd:
             raise _input_error(f"--out {out}: holds the output of another command ({' '.join(cmd[:3])}); "
                                "give a new folder for the study")
@@ -328,12 +335,10 @@ def _study_folder(out: Path) -> None:
 
 def _is_study(path: Path) -> bool:
     """A folder a study wrote (studies may nest, e.g. a tuning search inside the folder of its result)."""
-    import json
-
-    try:
-        return path.is_dir() and "study" in json.loads((path / "manifest.json").read_text()).get("command", [])
-    except (OSError, ValueError):
-        return path.is_dir() and (path / "runs").is_dir()
+    if not path.is_dir():
+        return False
+    cmd = _written_by(path)
+    return "study" in cmd if cmd else (path / "runs").is_dir()
 
 
 def _cmd_study(args) -> int:

@@ -119,8 +119,9 @@ def _param_setup(problem, run):
     """(names, a priori sigmas, estimated indices, considered indices, a priori values) of the run's parameters.
 
     A priori values are zero (the filter's models) except for parameters with
-    a_priori_error drawn: sigma x N(0, 1) from the profile's "parameters" stream
-    (the whole vector is drawn, so each parameter's draw does not depend on the others).
+    a_priori_error drawn: sigma x N(0, 1) from the profile's "parameters" stream,
+    one draw per position in param_names (the five fixed ones, then the
+    coefficients in the order the run lists them).
     """
     coeffs = gravity_coefficients(run)
     names = PARAMS + tuple(f"{k}{n}{m}" for k, n, m in coeffs)

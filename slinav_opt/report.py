@@ -321,7 +321,7 @@ def plot_measurements(path, sc):
         axes[2].legend(fontsize=8)
     axes[2].grid(True, alpha=0.3)
     axes[2].set_xlabel("hours from arc start")
-    axes[0].set_title("observations" if sc.truth is None or sc.run.observations_tdm else "simulated observations")
+    axes[0].set_title("observations" if sc.run.observations_tdm else "simulated observations")
     return save_figure(fig, path)
 
 
