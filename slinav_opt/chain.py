@@ -34,6 +34,7 @@ class ChainResult:
     filt_mean: np.ndarray
     filt_cov: np.ndarray
     nis: np.ndarray  # (N+1,) normalized innovation squared per node (nan without rows)
+    nis_dof: np.ndarray  # (N+1,) rows behind each node's NIS (its chi-square degrees of freedom)
     rows_used: int
     rows_edited: int
     row_keep: list  # per lin.rows block: (M, d) False where a row was edited (or inactive)
@@ -100,6 +101,7 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
     mf, Pf, mp, Pp, nis, z, keep, K_rows = _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q,
                                                     -1.0 if edit_sigma is None else float(edit_sigma))
     used, edited = int(keep.sum()), int(len(keep) - keep.sum())
+    nis_dof = np.diff(np.concatenate([[0], np.cumsum(keep)])[bounds])
     row_keep, prefit_z = [], []
     for index, resid, *_rest, active in lin.rows:
         row_keep.append(np.zeros(resid.shape, dtype=bool))
@@ -108,11 +110,11 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
         row_keep[b][i, c] = k_
         prefit_z[b][i, c] = z_
     if not smooth:
-        res = ChainResult(mf, Pf, mf, Pf, nis, used, edited, row_keep, prefit_z)
+        res = ChainResult(mf, Pf, mf, Pf, nis, nis_dof, used, edited, row_keep, prefit_z)
         return _with_consider(res, lin, consider, C, H, keep, K_rows, bounds, hp_all, None, n) if consider else res
     t_smooth = time.perf_counter()
     ms, Ps, G = _backward(A, B, C, mf, Pf, mp, Pp)
-    res = ChainResult(ms, Ps, mf, Pf, nis, used, edited, row_keep, prefit_z, smoother_s=time.perf_counter() - t_smooth)
+    res = ChainResult(ms, Ps, mf, Pf, nis, nis_dof, used, edited, row_keep, prefit_z, smoother_s=time.perf_counter() - t_smooth)
     return _with_consider(res, lin, consider, C, H, keep, K_rows, bounds, hp_all, G, n) if consider else res
 
 

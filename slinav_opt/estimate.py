@@ -23,7 +23,9 @@ class Estimate:
     solve_time_s: float
     timings: dict = field(default_factory=dict)
     message: str = ""
-    nis: np.ndarray | None = None
+    nis: np.ndarray | None = None  # (N+1,) a filter's normalized innovation squared per node
+    nis_dof: np.ndarray | None = None  # (N+1,) its degrees of freedom (rows used at the node)
+    innovation_z2: dict | None = None  # type -> {"mean", "rows"}: mean squared prefit innovation / its predicted sigma
     variance_factors: dict | None = None  # group -> {"factor", "sigma", "redundancy"} (variance component estimation)
 
     def residual_rms_sigma(self) -> dict:
@@ -33,6 +35,20 @@ class Estimate:
             z = r["normalized"][r["active"]]
             out[k] = float(np.sqrt(np.mean(z**2))) if z.size else None
         return out
+
+    def nis_per_dof(self) -> float | None:
+        """Sum of the filter's NIS over the arc / its degrees of freedom: 1 for a consistent filter, from the data
+        alone (no truth needed). None for an estimator without innovations (the batch)."""
+        if self.nis is None or self.nis_dof is None or not self.nis_dof.sum():
+            return None
+        return float(np.nansum(self.nis) / self.nis_dof.sum())
+
+    def innovation_nis(self, types) -> float | None:
+        """Mean squared whitened innovation over the rows of the given types (1 for a consistent filter: each row's
+        innovation has the variance the filter predicts for it); None without innovations of those types."""
+        parts = [self.innovation_z2[t] for t in types if self.innovation_z2 and t in self.innovation_z2]
+        rows = sum(p["rows"] for p in parts)
+        return sum(p["mean"] * p["rows"] for p in parts) / rows if rows else None
 
     def edited_counts(self) -> dict:
         return {k: int(r["edited"].sum()) for k, r in self.residuals.items()}

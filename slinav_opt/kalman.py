@@ -62,7 +62,20 @@ def estimate(prob: odproblem.ODProblem, smoother: bool = True, edit_sigma=None, 
     resid = postfit_residuals(prob, x, w, p, edited=edited)
     elapsed = time.perf_counter() - t0
     return Estimate(name, prob.et_nodes_s, x, cov[:, :6, :6], w, param_report(prob, p, cov_p), resid, True, passes,
-                    elapsed, timings, f"{res.rows_used} rows processed, {res.rows_edited} edited", res.nis)
+                    elapsed, timings, f"{res.rows_used} rows processed, {res.rows_edited} edited", res.nis, res.nis_dof,
+                    _innovation_z2(prob, res))
+
+
+def _innovation_z2(prob, res) -> dict:
+    """Per measurement type, the mean squared whitened prefit innovation over the rows the filter used."""
+    out: dict = {}
+    for block, keep, z in zip(prob.blocks, res.row_keep, res.prefit_z):
+        zk = z[keep]
+        if zk.size:
+            acc = out.setdefault(block.name, [0.0, 0])
+            acc[0] += float(np.sum(zk**2))
+            acc[1] += int(zk.size)
+    return {k: {"mean": s / n, "rows": n} for k, (s, n) in out.items()}
 
 
 def _finite(lin) -> bool:

@@ -52,12 +52,14 @@ def cell_metrics(cell: dict) -> dict:
     """RMS |RTN|, NEES mean, 3-sigma fraction, profiles that succeeded, and whether NEES is inside its band."""
     ok = cell["n_runs"] - cell["n_failed"]
     if not ok or cell["rms_r_m"] == "":
-        return {"rms_m": math.nan, "nees": math.nan, "in3": math.nan, "ok_runs": 0, "consistent": False}
+        return {"rms_m": math.nan, "nees": math.nan, "in3": math.nan, "ok_runs": 0, "consistent": False,
+                "nis_dsn": math.nan}
     lo, hi = nees_band(ok)
     nees = float(cell["nees_mean"])
     rms = math.sqrt(sum(float(cell[f"rms_{a}_m"]) ** 2 for a in "rtn"))
+    nis = cell.get("nis_dsn", "")
     return {"rms_m": rms, "nees": nees, "in3": float(cell["within_3sigma_fraction"]), "ok_runs": ok,
-            "consistent": lo <= nees <= hi}
+            "consistent": lo <= nees <= hi, "nis_dsn": float(nis) if nis not in ("", None) else math.nan}
 
 
 def grids(study, cells: list[dict]) -> dict:
@@ -310,45 +312,60 @@ def gravity(out, study, specs, records, cells) -> dict:
 
 # -------------------------------------------------------------- tuning --
 IN3_MIN = 0.97  # errors inside 3 sigma a consistent estimator shows at least (99.7 % expected)
+# A filter's mean squared whitened DSN innovation (1 expected) must lie in this band. Not a chi-square band: the
+# innovations of successive rows share the state error, so the row count overstates the degrees of freedom
+# (thousands of rows would give +-2 %); the band asks that the filter predicts its innovation variance to 25 %.
+NIS_DSN_BAND = (0.8, 1.25)
 
 
-def _scale_axis(study) -> str:
+def _knobs(study) -> list[str]:
     names = [k for k, v in study.axes.items() if is_scale_axis(v)]
-    if len(names) != 1:
-        raise ValueError("a tuning study needs exactly one scale axis (the knob to tune)")
-    return names[0]
+    if not names:
+        raise ValueError("a tuning study needs at least one scale axis (the knobs to tune)")
+    return names
 
 
 def consistent(m: dict) -> bool:
-    return bool(m["consistent"]) and np.isfinite(m["in3"]) and m["in3"] >= IN3_MIN
+    """NEES mean in its band, >= 97 % inside 3 sigma, and (a filter) DSN innovations of the size it predicts."""
+    nis_ok = not np.isfinite(m["nis_dsn"]) or NIS_DSN_BAND[0] <= m["nis_dsn"] <= NIS_DSN_BAND[1]
+    return bool(m["consistent"]) and np.isfinite(m["in3"]) and m["in3"] >= IN3_MIN and nis_ok
+
+
+def _factor(label) -> float:
+    return float(str(label).lstrip("x"))
 
 
 def tuning_choice(study, cells: list[dict]) -> tuple[list[str], list[dict]]:
-    """Per group of cells sharing everything but dsn, estimator and the knob: the knob value that makes every
-    cell of the group consistent (NEES mean in its band, >= 97 % inside 3 sigma) with the smallest mean RMS.
+    """Per group of cells sharing everything but dsn, estimator and the knobs (the scale axes): the knob values
+    that make every cell of the group consistent (see consistent()) with the smallest mean RMS.
 
     Every candidate is run on the same profiles (common random numbers), so differences between candidates
     are not Monte Carlo noise of different draws; a candidate must pass in every cell, not on average.
-    Without a fully consistent candidate the one with most consistent cells (then smallest RMS) is taken.
+    Without a fully consistent candidate the one with most consistent cells (then smallest RMS) is taken; of
+    candidates that tie (a knob that does not apply to the group, e.g. an accelerometer weight without an
+    accelerometer), the one nearest the shipped values.
     """
-    knob = _scale_axis(study)
-    inner = {"dsn", "estimator", knob}
+    knobs = _knobs(study)
+    inner = {"dsn", "estimator", *knobs}
     group_cols = [c for c in label_columns(study) if c not in inner]
     groups: dict = {}
     for c in cells:
-        groups.setdefault(tuple(c[g] for g in group_cols), {}).setdefault(c[knob], []).append(c)
+        groups.setdefault(tuple(c[g] for g in group_cols), {}).setdefault(tuple(c[k] for k in knobs), []).append(c)
     rows = []
     for key, by_value in groups.items():
         cands = []
-        for value, members in by_value.items():
+        for values, members in by_value.items():
             ms = [cell_metrics(c) for c in members]
             n_ok = sum(consistent(m) for m in ms)
             rms = float(np.mean([m["rms_m"] for m in ms]))
-            cands.append((value, n_ok, len(ms), rms))
-        best = min(cands, key=lambda c: (-(c[1] == c[2]), -c[1], c[3]))
-        for value, n_ok, n, rms in sorted(cands, key=lambda c: float(str(c[0]).lstrip("x"))):
-            rows.append({**dict(zip(group_cols, key)), knob: value, "consistent_cells": n_ok, "cells": n,
-                         "mean_rms_m": rms, "chosen": value == best[0]})
+            nis = [m["nis_dsn"] for m in ms if np.isfinite(m["nis_dsn"])]
+            cands.append((values, n_ok, len(ms), rms, float(np.mean(nis)) if nis else math.nan))
+        distance = (lambda c: sum(abs(math.log(_factor(v))) for v in c[0]))
+        best = min(cands, key=lambda c: (-(c[1] == c[2]), -c[1], c[3] if np.isfinite(c[3]) else math.inf,
+                                         distance(c)))
+        for values, n_ok, n, rms, nis in sorted(cands, key=lambda c: [_factor(v) for v in c[0]]):
+            rows.append({**dict(zip(group_cols, key)), **dict(zip(knobs, values)), "consistent_cells": n_ok,
+                         "cells": n, "mean_rms_m": rms, "mean_nis_dsn_ckf": nis, "chosen": values == best[0]})
     return group_cols, rows
 
 
@@ -358,7 +375,7 @@ def tuning(out, study, specs, records, cells) -> dict:
 
     from .config import merge, read_mapping, to_yaml
 
-    knob = _scale_axis(study)
+    knobs = _knobs(study)
     group_cols, rows = tuning_choice(study, cells)
     chosen = [r for r in rows if r["chosen"]]
     folder = Path(study.source_dir)
@@ -366,33 +383,38 @@ def tuning(out, study, specs, records, cells) -> dict:
     rel = (lambda p: os.path.relpath(p, Path(out).resolve()))
     overlays, files = {}, {"candidates.csv": rows}
     base = read_mapping(base_path)
-    lines = ["# Process-noise tuning from consistency", "",
-             f"Knob: `{knob}` (a factor on each cell's own value). A candidate is accepted for a group when every",
-             f"cell of the group (DSN schedule x estimator) has its position NEES mean inside the 95 % band and at least",
-             f"{IN3_MIN:.0%} of its errors inside 3 sigma; among accepted candidates the smallest mean RMS |RTN| wins. All",
-             "candidates share the same profiles (common random numbers).", "",
-             "| " + " | ".join(group_cols) + f" | {knob} | consistent cells | mean RMS [m] | chosen |",
-             "|" + "---|" * (len(group_cols) + 4)]
+    named = ", ".join(f"`{k}`" for k in knobs)
+    lines = ["# Tuning from consistency", "",
+             f"Knobs: {named} (factors on each cell's own value). A candidate is accepted for a group when every",
+             "cell of the group (DSN schedule x estimator) has its position NEES mean inside the 95 % band, at least",
+             f"{IN3_MIN:.0%} of its errors inside 3 sigma and, for the CKF, a mean squared whitened DSN innovation (NIS",
+             f"per row, from the data alone) inside [{NIS_DSN_BAND[0]:g}, {NIS_DSN_BAND[1]:g}]; among accepted "
+             "candidates the smallest mean RMS |RTN| wins.",
+             "All candidates share the same profiles (common random numbers).", "",
+             "| " + " | ".join(group_cols + knobs) + " | consistent cells | mean RMS [m] | CKF DSN NIS | chosen |",
+             "|" + "---|" * (len(group_cols) + len(knobs) + 4)]
     for r in rows:
-        lines.append("| " + " | ".join(str(r[c]) if r[c] != "" else "none" for c in group_cols)
-                     + f" | {r[knob]} | {r['consistent_cells']}/{r['cells']} | {r['mean_rms_m']:.2f} | "
+        lines.append("| " + " | ".join(str(r[c]) if r[c] != "" else "none" for c in group_cols + knobs)
+                     + f" | {r['consistent_cells']}/{r['cells']} | {r['mean_rms_m']:.2f} | {r['mean_nis_dsn_ckf']:.3f} | "
                      + ("**yes**" if r["chosen"] else "") + " |")
     for r in chosen:
         spec = next(s for s in specs if all(str(s.labels.get(c) if s.labels.get(c) is not None else "")
-                                            == str(r[c]) for c in group_cols) and s.labels[knob] == r[knob])
+                                            == str(r[c]) for c in group_cols) and all(s.labels[k] == r[k] for k in knobs))
         run = spec.run
         label = "_".join(str(r[c]) if r[c] != "" else "dsn-only" for c in group_cols if c != "variant") or "all"
         overlay = {"problem": rel(run.problem_path().resolve()), "accelerometer_sigma_mps2": run.accelerometer_sigma_mps2,
                    "measurements": list(run.measurements),
                    "process_noise_sigma_mps2": (float(run.process_noise_sigma_mps2)
                                                 if isinstance(run.process_noise_sigma_mps2, float)
-                                                else list(run.process_noise_sigma_mps2))}
+                                                else list(run.process_noise_sigma_mps2)),
+                   "weights": run.weights.model_dump(mode="json")}
         overlays[label] = overlay
-        files[f"run_{label}.yaml"] = (f"# Recommended by the tuning study ({knob} {r[knob]}), written by the tool.\n"
+        how = ", ".join(f"{k} {r[k]}" for k in knobs)
+        files[f"run_{label}.yaml"] = (f"# Recommended by the tuning study ({how}), written by the tool.\n"
                                       + to_yaml(merge(base, {**overlay, "problem": rel(run.problem_path().resolve())})))
     recommended = {"base": rel(base_path), "profiles": study.profiles, "report": "consistency",
                    "axes": {"cell": overlays, "dsn": ["full", "reduced"], "estimator": ["batch", "ckf"]}}
-    files["recommended.yaml"] = ("# The Table 6 cells with the recommended process noise, written by the tuning study:\n"
+    files["recommended.yaml"] = ("# The Table 6 cells with the recommended settings, written by the tuning study:\n"
                                  "#   slinav-opt study THIS_FILE --out results/tuning\n"
                                  + to_yaml(recommended))
     lines += ["", "Recommended settings: `recommended.yaml` (a study of the Table 6 cells with them) and one run file",
@@ -407,9 +429,11 @@ def consistency(out, study, specs, records, cells) -> dict:
     """consistency.md: per cell, NEES mean against its band, the 3-sigma fraction, and pass / fail."""
     cols = label_columns(study)
     lines = ["# Consistency of the cells", "",
-             f"NEES mean inside its 95 % band (see slinav_opt/sensitivity.py) and at least {IN3_MIN:.0%} of the errors "
-             "inside 3 sigma.", "", "| " + " | ".join(cols) + " | RMS R/T/N [m] | NEES mean | band | in 3 sigma | ok |",
-             "|" + "---|" * (len(cols) + 5)]
+             f"NEES mean inside its 95 % band (see slinav_opt/sensitivity.py), at least {IN3_MIN:.0%} of the errors "
+             f"inside 3 sigma and, for the CKF, the mean squared whitened DSN innovation (NIS per row, from the data "
+             f"alone) inside [{NIS_DSN_BAND[0]:g}, {NIS_DSN_BAND[1]:g}].", "",
+             "| " + " | ".join(cols) + " | RMS R/T/N [m] | NEES mean | band | in 3 sigma | DSN NIS | ok |",
+             "|" + "---|" * (len(cols) + 6)]
     rows, n_ok = [], 0
     for c in cells:
         m = cell_metrics(c)
@@ -419,9 +443,10 @@ def consistency(out, study, specs, records, cells) -> dict:
         rms = "/".join(f"{float(c[f'rms_{a}_m']):.2f}" if c[f"rms_{a}_m"] != "" else "-" for a in "rtn")
         lines.append("| " + " | ".join(str(c[k]) if c[k] != "" else "none" for k in cols)
                      + f" | {rms} | {m['nees']:.2f} | {band[0]:.2f}..{band[1]:.2f} | {m['in3']:.3f} | "
+                     + (f"{m['nis_dsn']:.3f}" if np.isfinite(m["nis_dsn"]) else "") + " | "
                      + ("yes" if ok else "**no**") + " |")
         rows.append({**{k: c[k] for k in cols}, "rms_m": m["rms_m"], "nees_mean": m["nees"], "nees_low": band[0],
-                     "nees_high": band[1], "within_3sigma_fraction": m["in3"], "consistent": ok})
+                     "nees_high": band[1], "within_3sigma_fraction": m["in3"], "nis_dsn": m["nis_dsn"], "consistent": ok})
     lines += ["", f"{n_ok} of {len(cells)} cells consistent.", ""]
     if study.notes:
         lines += ["## Reading the numbers", "", study.notes.strip(), ""]

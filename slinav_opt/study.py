@@ -32,7 +32,7 @@ import numpy as np
 from . import __version__, cache, config, interrupt
 
 RUN_COLUMNS = ("status", "converged", "rms_r_m", "rms_t_m", "rms_n_m", "nees_mean", "within_3sigma_fraction",
-               "solve_time_s")
+               "nis_dsn", "nis_accelerometer", "solve_time_s")
 
 
 ESTIMATOR_SIDE = ("estimator", "weights", "process_noise_sigma_mps2")  # what one OD problem can serve without a rebuild
@@ -52,6 +52,7 @@ def _identity(run: config.Run, problem: config.Problem, with_estimator: bool = T
     r = run.model_dump(mode="json")
     for k in ("source_dir", "problem"):
         r.pop(k)
+    r["weights"] = {k: v for k, v in r["weights"].items() if k in run.measurements}  # an unused type's weight is no change
     if not with_estimator:
         for k in ESTIMATOR_SIDE:
             r.pop(k)
@@ -75,10 +76,25 @@ def expand(study_path, profiles: int | None = None, hours: float | None = None):
             r = run.model_copy(update={"seed": seed})
             specs.append(RunSpec(cache.digest(_identity(r, problem)), cache.digest(_identity(r, problem, False)),
                                  {**labels, "seed": seed}, r, problem))
-    ids = [s.run_id for s in specs]
-    if len(set(ids)) != len(ids):
-        raise config.ConfigError(f"{study_path}: two cells resolve to the same run (an axis or variant changes nothing)")
+    _check_every_axis_matters(study_path, study, specs)
     return study, specs
+
+
+def _check_every_axis_matters(study_path, study, specs: list[RunSpec]) -> None:
+    """Cells may share a run where an axis does not apply (an accelerometer weight in a DSN-only cell: the run
+    is made once, both cells report it); an axis or variant that changes no cell at all is a mistake in the file."""
+    names = (["variant"] if study.variants else []) + list(study.axes)
+    labels = [tuple(str(v) for v in s.labels.values()) for s in specs]
+    if len(set(labels)) != len(labels):
+        raise config.ConfigError(f"{study_path}: two cells resolve to the same run (an axis repeats a value)")
+    for name in names:
+        by_rest: dict = {}
+        for s in specs:
+            rest = tuple(str(v) for k, v in s.labels.items() if k != name)
+            by_rest.setdefault(rest, set()).add(s.run_id)
+        if len(set(s.labels[name] for s in specs)) > 1 and all(len(ids) == 1 for ids in by_rest.values()):
+            what = "the variants change" if name == "variant" else f"axis {name!r} changes"
+            raise config.ConfigError(f"{study_path}: {what} nothing: every cell resolves to the same run as another")
 
 
 def groups(specs: list[RunSpec], size: int = GROUP_SIZE_MAX) -> list[list[RunSpec]]:
@@ -145,6 +161,7 @@ def _record(spec: RunSpec, status: str, reason: str, summary: dict | None, wall_
         rms = summary["rms_rtn_m"]
         rec.update({"converged": summary["converged"], "rms_r_m": rms[0], "rms_t_m": rms[1], "rms_n_m": rms[2],
                     "nees_mean": summary["nees_mean"], "within_3sigma_fraction": summary["within_3sigma_fraction"],
+                    "nis_dsn": summary.get("nis_dsn"), "nis_accelerometer": summary.get("nis_accelerometer"),
                     "solve_time_s": summary["solve_time_s"], "iterations": summary["iterations"],
                     "params": summary["params"], "residual_rms_sigma": summary["residual_rms_sigma"],
                     "edited": summary["edited"], "message": summary["message"]})
@@ -216,6 +233,10 @@ def execute(specs: list[RunSpec], store, done: dict[str, dict], workers: int | N
     """Run every spec not in done; store(record, series) is called as each run finishes. Returns all records."""
     say = say or (lambda m: None)
     records = dict(done)
+    distinct: dict[str, RunSpec] = {}
+    for s in specs:  # cells that share a run (an axis that does not apply there) make it once
+        distinct.setdefault(s.run_id, s)
+    specs = list(distinct.values())
     todo = groups([s for s in specs if s.run_id not in done])
     n_todo = sum(len(g) for g in todo)
     say(f"{len(specs)} runs, {len(done)} already done, {n_todo} to run in {len(todo)} groups")
@@ -340,6 +361,9 @@ def cell_rows(study, rows: list[dict]) -> list[dict]:
         row = dict(zip(cols, key))
         for c in ("rms_r_m", "rms_t_m", "rms_n_m", "nees_mean", "within_3sigma_fraction"):
             row[c] = float(np.mean([r[c] for r in ok])) if ok else ""
+        for c in ("nis_dsn", "nis_accelerometer"):  # a filter's innovations (the batch has none)
+            vals = [float(r[c]) for r in ok if r[c] != ""]
+            row[c] = float(np.mean(vals)) if vals else ""
         row["n_runs"] = len(rs)
         row["n_failed"] = len(rs) - len(ok)
         row["mean_solve_time_s"] = float(np.mean([r["solve_time_s"] for r in ok])) if ok else ""
@@ -350,7 +374,7 @@ def cell_rows(study, rows: list[dict]) -> list[dict]:
 def summary(study, specs, records, wall_s: float) -> dict:
     failed = [r for r in records.values() if r["status"] != "ok"]
     return {
-        "runs": len(specs), "finished": len(records), "failed": len(failed),
+        "runs": len({s.run_id for s in specs}), "cell_runs": len(specs), "finished": len(records), "failed": len(failed),
         "failures": [{"run_id": r["run_id"], "labels": r["labels"], "reason": r["reason"]} for r in failed],
         "profiles": max((s.labels["seed"] for s in specs), default=0),
         "wall_s": wall_s,

@@ -103,17 +103,27 @@ def test_batch_covariance_is_the_kkt_inverse(solved):
 
 
 def test_filter_is_consistent_on_the_linear_problem():
-    """NEES of the smoothed state over 40 independent problems is chi-square with 6 x 40 dof."""
-    total = 0.0
+    """NEES of the smoothed state over 40 independent problems is chi-square with 6 x 40 dof; the filter's NIS
+    (innovations against the covariance it predicts for them, data only) is chi-square with its row count."""
+    total, nis, dof, z2, rows = 0.0, 0.0, 0, 0.0, 0
     for seed in range(40):
         prob, x_true = linear_problem(seed=100 + seed)
         s = kalman.estimate(prob, smoother=True)
         e = s.x[-1] - x_true[-1]
         total += e @ np.linalg.solve(s.cov_x[-1], e)
+        nis += np.nansum(s.nis)
+        dof += int(s.nis_dof.sum())
+        for part in s.innovation_z2.values():
+            z2 += part["mean"] * part["rows"]
+            rows += part["rows"]
     from scipy import stats
 
     lo, hi = stats.chi2.ppf([0.005, 0.995], 240)
     assert lo < total < hi
+    assert dof == rows > 100
+    lo, hi = stats.chi2.ppf([0.005, 0.995], dof)
+    assert lo < nis < hi
+    assert abs(z2 / rows - 1.0) < 5 * np.sqrt(2.0 / rows)  # each row's innovation has the predicted variance
 
 
 def test_a_diverged_reference_is_a_failed_estimate_not_an_exception():

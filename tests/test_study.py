@@ -38,6 +38,19 @@ def test_expansion_order_seeds_and_groups(tmp_path):
     assert [s.run_id for s in study.expand(_study(other))[1]] == [s.run_id for s in specs]
 
 
+def test_an_axis_that_does_not_apply_in_a_cell_shares_its_run(tmp_path):
+    """An accelerometer weight in a DSN-only cell changes nothing there: those cells share one run; with the
+    accelerometer it is a different run. An axis that changes no cell at all is an error."""
+    axes = {"accelerometer_sigma_mps2": [None, 1.0e-9], "weights.accelerometer": [1.0, 10.0]}
+    _, specs = study.expand(_study(tmp_path, axes=axes, profiles=1))
+    ids = {(s.labels["accelerometer_sigma_mps2"], s.labels["weights.accelerometer"]): s.run_id for s in specs}
+    assert ids[(None, 1.0)] == ids[(None, 10.0)]
+    assert ids[(1.0e-9, 1.0)] != ids[(1.0e-9, 10.0)]
+    with pytest.raises(ConfigError, match="changes nothing"):
+        study.expand(_study(tmp_path, "t.yaml", axes={"accelerometer_sigma_mps2": [None],
+                                                      "weights.accelerometer": [1.0, 10.0]}))
+
+
 @pytest.mark.parametrize("extra, needle", [
     ({"axes": {"acelerometer_sigma_mps2": [1e-9]}}, "acelerometer_sigma_mps2"),
     ({"axes": {"dsn": ["partial"]}}, "dsn"),

@@ -131,3 +131,32 @@ def test_tuning_takes_the_smallest_rms_level_consistent_in_every_cell():
     assert [r["consistent_cells"] for r in rows] == [2, 4, 4]
     report = sensitivity.consistency(None, study, [], {}, cells)
     assert sum(r["consistent"] for r in report["consistency.csv"]) == 10
+
+
+def test_tuning_over_two_knobs_honours_the_filter_nis_and_breaks_ties_toward_nominal():
+    """Two knobs (process noise x accelerometer weight). A group where the weight does not apply (identical cells)
+    keeps weight x1; a CKF whose DSN innovations are smaller than it predicts (NIS 0.5) is not consistent."""
+    from slinav_opt import sensitivity
+
+    pn, aw = "process_noise_sigma_mps2", "weights.accelerometer"
+    axes = {"grade": ["none", "fine"], "estimator": ["batch", "ckf"],
+            pn: {"scale": [0.32, 1.0]}, aw: {"scale": [1.0, 10.0]}}
+    study = SimpleNamespace(axes=axes, pairs={}, variants={}, profiles=10, notes="")
+
+    def cell(grade, est, p, w):
+        if grade == "none":  # the weight changes nothing: the same numbers at x1 and x10
+            nees, rms, nis = (3.0, 1.0, 1.0) if p == "x0.32" else (2.5, 1.5, 0.98)
+        else:  # x10 on the weight makes the CKF consistent; x0.32 on the process noise starves its innovations
+            nees = {"x1": 6.0, "x10": 3.0}[w] if est == "ckf" else 3.0
+            rms = 1.0 if w == "x1" else 1.1
+            nis = 0.5 if p == "x0.32" else 1.0
+        return {"grade": grade, "estimator": est, pn: p, aw: w, "rms_r_m": rms, "rms_t_m": 0.0, "rms_n_m": 0.0,
+                "nees_mean": nees, "within_3sigma_fraction": 0.99, "n_runs": 10, "n_failed": 0,
+                "nis_dsn": nis if est == "ckf" else ""}
+
+    cells = [cell(g, e, p, w) for g in ("none", "fine") for e in ("batch", "ckf") for p in ("x0.32", "x1")
+             for w in ("x1", "x10")]
+    cols, rows = sensitivity.tuning_choice(study, cells)
+    assert cols == ["grade"]
+    chosen = {r["grade"]: (r[pn], r[aw]) for r in rows if r["chosen"]}
+    assert chosen == {"none": ("x0.32", "x1"), "fine": ("x1", "x10")}
