@@ -80,6 +80,18 @@ def imaging_windows(et_start_s: float, et_end_s: float, att_cfg, earth: list[Win
     return out
 
 
+def slew_dcm(dcm_from, dcm_to, frac):
+    """Attitude a fraction frac (N,) of the way along the shortest rotation from dcm_from to dcm_to (N, 3, 3 each).
+
+    The rotation taking the first attitude to the second, in the first's own axes, is
+    dcm_from dcm_to^T; a fraction of its rotation vector is applied on the right of
+    the first attitude's sc-to-EME rotation.
+    """
+    rel = Rotation.from_matrix(dcm_from @ np.transpose(dcm_to, (0, 2, 1))).as_rotvec()
+    part = Rotation.from_rotvec(rel * frac[:, None]).as_matrix()
+    return np.transpose(part, (0, 2, 1)) @ dcm_from
+
+
 @dataclass(frozen=True)
 class AttitudeSchedule:
     """When the spacecraft is in which attitude; the DCM follows from geometry at each time."""
@@ -105,7 +117,10 @@ class AttitudeSchedule:
         dcm = science_dcm(r_eme_m, sun_eme_m)
         mode = np.full(len(et_s), SCIENCE, dtype=np.int8)
         slew = self.slew_duration_s
+        t_lo, t_hi = float(et_s.min()), float(et_s.max())
         for w in self.earth_windows:
+            if w.start_s - slew > t_hi or w.end_s + slew < t_lo:
+                continue
             sel = (et_s >= w.start_s - slew) & (et_s <= w.end_s + slew)
             if not sel.any():
                 continue
@@ -119,14 +134,12 @@ class AttitudeSchedule:
             blend = frac < 1.0
             out = e.copy()
             if blend.any():
-                r_sci = Rotation.from_matrix(np.transpose(dcm[sel][blend], (0, 2, 1)))
-                r_e = Rotation.from_matrix(np.transpose(e[blend], (0, 2, 1)))
-                rel = (r_sci.inv() * r_e).as_rotvec()
-                mixed = r_sci * Rotation.from_rotvec(rel * frac[blend, None])
-                out[blend] = np.transpose(mixed.as_matrix(), (0, 2, 1))
+                out[blend] = slew_dcm(dcm[sel][blend], e[blend], frac[blend])
             dcm[sel] = out
             mode[sel] = np.where(blend, SLEW, EARTH)
         for w in self.imaging_windows:
+            if w.start_s > t_hi or w.end_s < t_lo:
+                continue
             sel = (et_s >= w.start_s) & (et_s <= w.end_s)
             if not sel.any():
                 continue

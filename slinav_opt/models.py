@@ -168,19 +168,39 @@ def plate_functions(plates: forces.PlateModel):
         srp = ca.Function("srp_sc", [s, p, lit], [forces.plate_acceleration_sc(plates, s, p, lit)])
         thermal = ca.Function("thermal_sc", [s, p, lit, frac], [forces.thermal_recoil_sc(plates, s, p, frac, lit)])
         body = ca.Function("body_light_sc", [s, p, n_arr], [forces.plate_acceleration_sc(plates, s, p, array_normal_sc=n_arr)])
-        _PLATE_FUNCTIONS[key] = (plates, *(_Batched(compiled.compiled(f), f) for f in (srp, thermal, body)))
-    return _PLATE_FUNCTIONS[key][1:]
+        d_alb, d_ir, e_alb, e_ir = ca.SX.sym("d_albedo_sc", 3), ca.SX.sym("d_ir_sc", 3), ca.SX.sym("p_albedo"), ca.SX.sym("p_ir")
+        ng = ca.Function("ng_sc", [s, p, lit, frac, d_alb, e_alb, d_ir, e_ir],
+                         [srp(s, p, lit), thermal(s, p, lit, frac), body(d_alb, e_alb, s), body(d_ir, e_ir, s)],
+                         ["s_sc", "p_npm2", "lit", "recoil_fraction", "d_albedo_sc", "p_albedo", "d_ir_sc", "p_ir"],
+                         ["srp", "thermal", "albedo", "infrared"])
+        _PLATE_FUNCTIONS[key] = (plates, *(_Batched(compiled.compiled(f), f) for f in (srp, thermal, body, ng)))
+    return _PLATE_FUNCTIONS[key][1:4]
+
+
+def ng_function(plates: forces.PlateModel) -> "_Batched":
+    """srp, thermal, albedo and infrared plate accelerations in one call (what the truth evaluates per state)."""
+    plate_functions(plates)
+    return _PLATE_FUNCTIONS[_plate_key(plates)][4]
+
+
+_KEYS: dict[int, tuple] = {}
 
 
 def _plate_key(plates: forces.PlateModel) -> str:
     """Content of a plate model: models rebuilt for another run or profile of the same spacecraft share functions."""
     import hashlib
 
+    known = _KEYS.get(id(plates))
+    if known is not None and known[0] is plates:  # the same object again (the truth asks once per state)
+        return known[1]
     h = hashlib.sha256()
     for name in plates.__dataclass_fields__:
         v = getattr(plates, name)
         h.update(np.ascontiguousarray(v).tobytes() if isinstance(v, np.ndarray) else repr(v).encode())
-    return h.hexdigest()
+    if len(_KEYS) > 64:
+        _KEYS.clear()
+    _KEYS[id(plates)] = (plates, h.hexdigest())  # holding the object keeps its id from being reused
+    return _KEYS[id(plates)][1]
 
 
 class _Batched:
@@ -215,8 +235,8 @@ def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, c
     r_eme_m = np.atleast_2d(r_eme_m)
     n = len(r_eme_m)
     out = {k: np.zeros((n, 3)) for k in ("srp", "albedo", "infrared", "thermal")}
-    facets = forces.sphere_facets(models.body_radius_m, models.body_facets)
-    srp_fn, thermal_fn, body_fn = plate_functions(models.plates)
+    facets = _sphere_facets(models.body_radius_m, models.body_facets)
+    ng_fn = ng_function(models.plates)
     kp = len(models.plates.areas_m2)
     for lo in range(0, n, chunk):
         sl = slice(lo, min(n, lo + chunk))
@@ -230,23 +250,32 @@ def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, c
         if models.self_shadowing:
             k0, dish = models.dish["first"], models.dish
             lit[:, k0:] = forces.dish_lit_fraction(dish["centres"], dish["normals"], s_sc, dish["depth_m"], dish["focal_m"])
-        out["srp"][sl] = np.asarray(srp_fn.map(m)(s_sc.T, p[None, :], lit.T)).T
+        body = [(np.zeros(m), np.tile([1.0, 0.0, 0.0], (m, 1)))] * 2  # no light from Bennu: zero pressure
+        if models.albedo_enabled:
+            flux = SOLAR_FLUX_1AU_WPM2 * (AU_M / np.linalg.norm(sun, axis=1)) ** 2
+            u_sun = sun / np.linalg.norm(sun, axis=1, keepdims=True)
+            body = [(e / SPEED_OF_LIGHT_MPS, np.einsum("nij,nj->ni", dcm, d_eme))
+                    for e, d_eme in _body_sources(r, u_sun, facets, flux, models.albedo, body_light_stride)]
+        (e_alb, d_alb), (e_ir, d_ir) = body
+        parts = ng_fn.map(m)(s_sc.T, p[None, :], lit.T, models.thermal_recoil_fraction, d_alb.T, e_alb[None, :],
+                             d_ir.T, e_ir[None, :])
+        for key, a in zip(("srp", "thermal", "albedo", "infrared"), parts):
+            out[key][sl] = np.asarray(a).T
         if models.single_bounce:
             k0, dish = models.dish["first"], models.dish
             f = forces.dish_single_bounce(dish["centres"], dish["normals"], models.plates.areas_m2[k0:],
                                           models.plates.specular[k0:], s_sc, dish["depth_m"], dish["focal_m"],
                                           lit[:, k0:] if models.self_shadowing else None)
             out["srp"][sl] += f * (p / models.plates.mass_kg)[:, None]
-        if models.thermal_recoil_fraction > 0:
-            out["thermal"][sl] = np.asarray(thermal_fn.map(m)(s_sc.T, p[None, :], lit.T, models.thermal_recoil_fraction)).T
-        if models.albedo_enabled:
-            flux = SOLAR_FLUX_1AU_WPM2 * (AU_M / np.linalg.norm(sun, axis=1)) ** 2
-            u_sun = sun / np.linalg.norm(sun, axis=1, keepdims=True)
-            sources = _body_sources(r, u_sun, facets, flux, models.albedo, body_light_stride)
-            for key, (e, d_eme) in zip(("albedo", "infrared"), sources):
-                d_sc = np.einsum("nij,nj->ni", dcm, d_eme)
-                out[key][sl] = np.asarray(body_fn.map(m)(d_sc.T, (e / SPEED_OF_LIGHT_MPS)[None, :], s_sc.T)).T
     return out
+
+
+@lru_cache(maxsize=8)
+def _sphere_facets(radius_m: float, count: int):
+    facets = forces.sphere_facets(radius_m, count)
+    for a in facets:
+        a.setflags(write=False)
+    return facets
 
 
 def _body_sources(r, u_sun, facets, flux, albedo, stride):

@@ -13,13 +13,14 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 import spiceypy as sp
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicHermiteSpline
 from scipy.spatial.transform import Rotation
 
-from . import dynamics, ephemeris, interrupt, models
+from . import compiled, dynamics, ephemeris, interrupt, models
 from .attitude import AttitudeSchedule
 from .constants import NAIF_BENNU, NAIF_SUN
 
@@ -114,7 +115,16 @@ def _truth_gravity(problem, et_start_s: float):
     return mdl, body, dynamics.gravity_function(mdl.gravity, body, "truth_gravity")
 
 
+def _gravity_total(grav: ca.Function) -> ca.Function:
+    """a_gm + a_sh + a_sun in one compiled call (the single-state right-hand side calls it ~5,000 times a day)."""
+    args = [ca.SX.sym(grav.name_in(i), grav.size1_in(i)) for i in range(grav.n_in())]
+    a_gm, a_sh, a_sun = grav(*args)
+    return compiled.compiled(ca.Function(f"{grav.name()}_total", args, [a_gm + a_sh + a_sun]))
+
+
 def _rhs_factory(grav, body, eph, mdl, schedule, gm):
+    total = _gravity_total(grav)
+
     def ng_eme(t, r):
         tt = np.array([t])
         sun = eph.sun_from_bennu(tt)
@@ -127,8 +137,8 @@ def _rhs_factory(grav, body, eph, mdl, schedule, gm):
         interrupt.check()
         r = y[:3]
         a_ng, sun = ng_eme(t, r)
-        a_gm, a_sh, a_sun = grav(r, body.w_rad(t), sun, gm)
-        return np.concatenate([y[3:], np.asarray(a_gm + a_sh + a_sun).ravel() + a_ng])
+        a_grav = total(r, body.w_rad(t), sun, gm).full().ravel()
+        return np.concatenate([y[3:], a_grav + a_ng])
 
     return rhs
 
