@@ -4,6 +4,7 @@
     python benchmarks/run.py --json FILE     # ... and write the figures to FILE
     python benchmarks/run.py --quick         # skip the cold main job and the 8-day scaling point
     python benchmarks/run.py --long          # add 16- and 30-day memory points (long)
+    python benchmarks/run.py --arc-days 30 --json FILE   # one arc length alone, in a fresh process (its own peak memory)
 
 Orbit A, the shipped run file (DSN + 1e-9 accelerometer, Gm and SRP scale
 estimated). Times are wall-clock on this machine; compare figures from one
@@ -142,12 +143,15 @@ def solve_arc(problem, run, label, with_ipopt=True):
         out["solver_max_param_diff_sigma"] = max(
             abs(b.params[k]["value"] - i.params[k]["value"]) / i.params[k]["sigma"]
             for k in b.params if b.params[k]["mode"] == "estimated")
+    out["batch_converged"] = bool(b.converged)
     t = T()
-    kalman.estimate(op, smoother=False, edit_sigma=run.edit_sigma)
+    c = kalman.estimate(op, smoother=False, edit_sigma=run.edit_sigma)
     out["ckf_s"] = T() - t
+    out["ckf_converged"] = bool(c.converged)  # a diverged a priori reference over a long arc is a failed estimate
     t = T()
-    kalman.estimate(op, smoother=False, edit_sigma=run.edit_sigma, extended=True)
+    c = kalman.estimate(op, smoother=False, edit_sigma=run.edit_sigma, extended=True)
     out["ckf_extended_s"] = T() - t
+    out["ckf_extended_converged"] = bool(c.converged)
     t = T()
     s = kalman.estimate(op, smoother=True, edit_sigma=run.edit_sigma, extended=True)
     out["ckf_smoother_s"] = T() - t
@@ -163,8 +167,20 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true", help="skip the cold main job and the 8-day point")
     ap.add_argument("--long", action="store_true", help="add 16- and 30-day memory points")
     ap.add_argument("--json", default=None, help="write the figures to this file")
+    ap.add_argument("--arc-days", type=float, default=None,
+                    help="measure only this arc length (batch, CKF, smoother; peak memory of this process alone)")
     args = ap.parse_args()
     run, problem = load_run(ROOT / "configs" / "orbit_a_batch.yaml")
+    if args.arc_days is not None:
+        if not 0 < args.arc_days <= 60:
+            print(f"--arc-days: between 0 and 60 days; got {args.arc_days}", file=sys.stderr)
+            return 2
+        fig, *_ = solve_arc(stretched(problem, args.arc_days), run, f"Orbit A {args.arc_days:g} d", with_ipopt=False)
+        fig["arc_days"] = args.arc_days
+        if args.json:
+            Path(args.json).write_text(json.dumps(fig, indent=2) + "\n")
+            print(f"wrote {args.json}")
+        return 0
     fig = {}
     if not args.quick:
         fig["main_job_s"] = main_job_cold()
