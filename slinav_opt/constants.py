@@ -17,9 +17,6 @@ NAIF_SSB = 0
 EARTH_EQUATORIAL_RADIUS_M = 6_378_137.0
 EARTH_FLATTENING = 1.0 / 298.257223563
 
-# X-band two-way turnaround ratio (DSN 810-005 module 201)
-XBAND_TURNAROUND = 880.0 / 749.0
-
 # GM of the bodies whose Shapiro delay light time may include, m^3/s^2 (DE440, Park et al. 2021):
 # the Sun, the Earth, and Jupiter's system barycentre
 GM_SHAPIRO_M3PS2 = {"sun": GM_SUN_M3PS2, "earth": 3.986004418e14, "jupiter": 1.267127641e17}

@@ -22,7 +22,7 @@ import numpy as np
 
 from .config import GRAVITY_COEFFICIENT, axis_label, axis_values, is_scale_axis
 from .study import label_columns
-from .studyreport import GRADES
+from .studyreport import GRADES, reading_notes
 
 
 def nees_band(profiles: int, dof: int = 3, level: float = 0.95) -> tuple[float, float]:
@@ -52,14 +52,14 @@ def cell_metrics(cell: dict) -> dict:
     """RMS |RTN|, NEES mean, 3-sigma fraction, profiles that succeeded, and whether NEES is inside its band."""
     ok = cell["n_runs"] - cell["n_failed"]
     if not ok or cell["rms_r_m"] == "":
-        return {"rms_m": math.nan, "nees": math.nan, "in3": math.nan, "ok_runs": 0, "consistent": False,
+        return {"rms_m": math.nan, "nees": math.nan, "in3": math.nan, "ok_runs": 0, "nees_in_band": False,
                 "nis_dsn": math.nan}
     lo, hi = nees_band(ok)
     nees = float(cell["nees_mean"])
     rms = math.sqrt(sum(float(cell[f"rms_{a}_m"]) ** 2 for a in "rtn"))
     nis = cell.get("nis_dsn", "")
     return {"rms_m": rms, "nees": nees, "in3": float(cell["within_3sigma_fraction"]), "ok_runs": ok,
-            "consistent": lo <= nees <= hi, "nis_dsn": float(nis) if nis not in ("", None) else math.nan}
+            "nees_in_band": lo <= nees <= hi, "nis_dsn": float(nis) if nis not in ("", None) else math.nan}
 
 
 def grids(study, cells: list[dict]) -> dict:
@@ -124,7 +124,7 @@ def heat_map(group_label: str, pairs: dict, metric: str):
                 continue
             ax.text(j, i, "fail" if not np.isfinite(m[metric]) else f"{m[metric]:.2g}", ha="center", va="center",
                     fontsize=7, color="white" if metric == "rms_m" else "black")
-            if m["consistent"]:
+            if m["nees_in_band"]:
                 ax.add_patch(Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False, ec="black", lw=2.0))
         ax.set_xticks(range(len(vb)), [str(v) for v in vb], fontsize=7)
         ax.set_yticks(range(len(va)), [str(v) for v in va], fontsize=7)
@@ -175,7 +175,7 @@ def weighting(out, study, specs, records, cells) -> dict:
         nominal_key = tuple((k, _nominal(study, k)) for k in knobs)
         nominal = (nominal_key, seen[nominal_key]) if nominal_key in seen else None
         best = min(finite.items(), key=lambda kv: kv[1]["rms_m"]) if finite else None
-        cons = {k: m for k, m in finite.items() if m["consistent"]}
+        cons = {k: m for k, m in finite.items() if m["nees_in_band"]}
         best_c = min(cons.items(), key=lambda kv: kv[1]["rms_m"]) if cons else None
         lines += [f"## {label}", "", f"![RMS]({f'rms_{slug}.png'}) ![NEES]({f'nees_{slug}.png'})", "",
                   "| | setting | RMS position error [m] | NEES mean | in 3 sigma |", "|---|---|---|---|---|"]
@@ -189,8 +189,7 @@ def weighting(out, study, specs, records, cells) -> dict:
             best_rows.append({**dict(zip(cols, group)), "which": name, **dict(key), "rms_m": m["rms_m"],
                               "nees_mean": m["nees"], "within_3sigma_fraction": m["in3"]})
         lines += ["", f"{len(cons)} of {len(finite)} settings consistent.", ""]
-    if study.notes:
-        lines += ["## Reading the numbers", "", study.notes.strip(), ""]
+    lines += reading_notes(study)
     files["weighting.md"] = "\n".join(lines)
     files["best.csv"] = best_rows
     return files
@@ -304,8 +303,7 @@ def gravity(out, study, specs, records, cells) -> dict:
     for r in bad:
         lines.append(f"- {r['problem']}, {_grade_label(r['accel_sigma_mps2'] or None)}, {r['estimator']}, "
                      f"{r['coefficient']}: {r['rms_normalized_error']:.2f}")
-    if study.notes:
-        lines += ["", "## Reading the numbers", "", study.notes.strip()]
+    lines += [""] + reading_notes(study) if study.notes.strip() else []
     files["gravity.md"] = "\n".join(lines) + "\n"
     return files
 
@@ -328,7 +326,7 @@ def _knobs(study) -> list[str]:
 def consistent(m: dict) -> bool:
     """NEES mean in its band, >= 97 % inside 3 sigma, and (a filter) DSN innovations of the size it predicts."""
     nis_ok = not np.isfinite(m["nis_dsn"]) or NIS_DSN_BAND[0] <= m["nis_dsn"] <= NIS_DSN_BAND[1]
-    return bool(m["consistent"]) and np.isfinite(m["in3"]) and m["in3"] >= IN3_MIN and nis_ok
+    return bool(m["nees_in_band"]) and np.isfinite(m["in3"]) and m["in3"] >= IN3_MIN and nis_ok
 
 
 def _factor(label) -> float:
@@ -419,8 +417,7 @@ def tuning(out, study, specs, records, cells) -> dict:
                                  + to_yaml(recommended))
     lines += ["", "Recommended settings: `recommended.yaml` (a study of the Table 6 cells with them) and one run file",
               "per group (`run_*.yaml`).", ""]
-    if study.notes:
-        lines += ["## Reading the numbers", "", study.notes.strip(), ""]
+    lines += reading_notes(study)
     files["tuning.md"] = "\n".join(lines)
     return files
 
@@ -448,6 +445,5 @@ def consistency(out, study, specs, records, cells) -> dict:
         rows.append({**{k: c[k] for k in cols}, "rms_m": m["rms_m"], "nees_mean": m["nees"], "nees_low": band[0],
                      "nees_high": band[1], "within_3sigma_fraction": m["in3"], "nis_dsn": m["nis_dsn"], "consistent": ok})
     lines += ["", f"{n_ok} of {len(cells)} cells consistent.", ""]
-    if study.notes:
-        lines += ["## Reading the numbers", "", study.notes.strip(), ""]
+    lines += reading_notes(study)
     return {"consistency.md": "\n".join(lines), "consistency.csv": rows}

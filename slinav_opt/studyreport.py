@@ -19,6 +19,11 @@ AXES = ("R", "T", "N")
 GRADES = (None, 1e-8, 1e-9, 1e-10)
 
 
+def reading_notes(study) -> list[str]:
+    """The study file's notes (the authors' reading of the results) as a report section, or nothing."""
+    return ["## Reading the numbers", "", study.notes.strip(), ""] if study.notes.strip() else []
+
+
 def _accel(v):
     return None if v in ("", None) else float(v)
 
@@ -121,8 +126,7 @@ def table6(out, study, specs, records, cells) -> dict:
                                      f"{ch_o} | {ch_p} | {nees} | {w3} | {c['n_runs']} ({c['n_failed']}) |")
             lines.append("")
     checks = _checks(idx, variants, estimators, problems)
-    if study.notes.strip():
-        lines += ["## Reading the numbers", "", study.notes.strip(), ""]
+    lines += reading_notes(study)
     lines += ["## The study's conclusions, checked on our cells", "",
               "| variant | estimator | conclusion | where | ours | holds |", "|---|---|---|---|---|---|"]
     lines += [f"| {v} | {e} | {what} | {where} | {ours} | {'yes' if ok else '**no**'} |" for v, e, what, where, ours, ok in checks]

@@ -27,7 +27,7 @@ import numpy as np
 
 from . import algebra as al
 from . import media
-from .constants import GM_SHAPIRO_M3PS2, SPEED_OF_LIGHT_MPS, XBAND_TURNAROUND
+from .constants import GM_SHAPIRO_M3PS2, SPEED_OF_LIGHT_MPS
 
 RANGE, DOPPLER = 0, 1
 STREAMS = {"range": 11, "doppler": 12, "accelerometer": 13, "initial": 14, "parameters": 15}
@@ -44,9 +44,10 @@ XBAND_UPLINK_HZ = 7188.65e6  # OSIRIS-REx X-band uplink (FACTS.md), the default 
 def doppler_hz_from_mps(range_rate_mps, uplink_hz: float = XBAND_UPLINK_HZ):
     """Two-way Doppler shift (Hz, positive for a receding spacecraft as a range rate) of a one-way-equivalent range rate.
 
-    df = 2 (dr/dt) / c * f_down with f_down = (880/749) f_up: 0.1 mm/s is 5.63 mHz at X band.
+    df = 2 (dr/dt) / c * f_down with f_down = M2 f_up, M2 the band's turnaround ratio (880/749 at X band,
+    240/221 at S band): 0.1 mm/s is 5.63 mHz at X band.
     """
-    return 2.0 * np.asarray(range_rate_mps) / SPEED_OF_LIGHT_MPS * uplink_hz * XBAND_TURNAROUND
+    return 2.0 * np.asarray(range_rate_mps) / SPEED_OF_LIGHT_MPS * uplink_hz * media.turnaround_ratio(uplink_hz)
 
 
 def asd_from_sigma(sigma_mps2: float, sample_s: float) -> float:

@@ -78,7 +78,7 @@ def test_weighting_grids_band_and_best_settings(tmp_path):
                           ("weights.doppler", "process_noise_sigma_mps2")}
     va, vb, grid = pairs[("weights.range", "process_noise_sigma_mps2")]
     assert vb == ["x0.1", "x1", "x10"]
-    assert [m["consistent"] for m in grid[0]] == [False, True, False]
+    assert [m["nees_in_band"] for m in grid[0]] == [False, True, False]
     files = sensitivity.weighting(tmp_path, study, [], {}, cells)
     best = {r["which"]: r for r in files["best.csv"]}
     assert best["best RMS"]["weights.doppler"] == 0.1 and best["best RMS"]["rms_m"] == 0.1

@@ -212,8 +212,10 @@ def test_doppler_arithmetic_is_exact_to_1e_6_mm_per_s(scen_a):
 
 
 def test_doppler_in_hz_matches_the_study():
-    """FACTS.md: 0.1 mm/s at X band is 0.00563 Hz."""
+    """FACTS.md: 0.1 mm/s at X band is 0.00563 Hz; an S-band uplink turns around at 240/221, not 880/749."""
     assert abs(tracking.doppler_hz_from_mps(1e-4) - 0.00563) < 5e-6
+    s_band = tracking.doppler_hz_from_mps(1e-4, 2.1e9)
+    assert s_band == pytest.approx(2e-4 / 299792458.0 * 2.1e9 * 240 / 221, rel=1e-14)
 
 
 def test_run_reads_observations_from_a_tdm(scen_a, problem_a, truth_a_14h, tmp_path):
