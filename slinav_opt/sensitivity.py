@@ -367,6 +367,50 @@ def tuning_choice(study, cells: list[dict]) -> tuple[list[str], list[dict]]:
     return group_cols, rows
 
 
+def tuning_figure(rows: list[dict], group_cols: list[str], knobs: list[str]):
+    """A panel per group over the two knobs: mean RMS (colour and number), consistent cells of the group, the
+    fully consistent candidates outlined in black and the chosen one in red."""
+    from matplotlib.colors import LogNorm
+    from matplotlib.patches import Rectangle
+
+    from .plotting import figure
+
+    a, b = knobs
+    groups = list(dict.fromkeys(tuple(r[c] for c in group_cols) for r in rows))
+    va = sorted({r[a] for r in rows}, key=_factor)
+    vb = sorted({r[b] for r in rows}, key=_factor)
+    ncols = min(4, len(groups))
+    nrows = math.ceil(len(groups) / ncols)
+    fig, axes = figure(nrows, ncols, figsize=(3.4 * ncols, 3.0 * nrows), squeeze=False, constrained_layout=True)
+    rms = [r["mean_rms_m"] for r in rows if np.isfinite(r["mean_rms_m"])]
+    norm = LogNorm(min(rms), max(rms))
+    image = None
+    for ax, group in zip(axes.ravel(), groups):
+        mine = {(r[a], r[b]): r for r in rows if tuple(r[c] for c in group_cols) == group}
+        z = np.full((len(va), len(vb)), np.nan)
+        for (x, y), r in mine.items():
+            z[va.index(x), vb.index(y)] = r["mean_rms_m"]
+        image = ax.imshow(z, origin="lower", cmap="viridis", norm=norm, aspect="auto")
+        for (x, y), r in mine.items():
+            i, j = va.index(x), vb.index(y)
+            ax.text(j, i, f"{r['mean_rms_m']:.2f}\n{r['consistent_cells']}/{r['cells']}", ha="center", va="center",
+                    fontsize=6, color="white")
+            if r["chosen"] or r["consistent_cells"] == r["cells"]:
+                ax.add_patch(Rectangle((j - 0.45, i - 0.45), 0.9, 0.9, fill=False, lw=2.0,
+                                       ec="red" if r["chosen"] else "black"))
+        ax.set_xticks(range(len(vb)), vb, fontsize=7)
+        ax.set_yticks(range(len(va)), va, fontsize=7)
+        ax.set_xlabel(_short(b), fontsize=8)
+        ax.set_ylabel(_short(a), fontsize=8)
+        ax.set_title(", ".join(str(g) if g != "" else "DSN only" for g in group), fontsize=8)
+    for ax in axes.ravel()[len(groups):]:
+        ax.set_visible(False)
+    fig.colorbar(image, ax=axes.ravel().tolist(), shrink=0.8, label="mean RMS of the position error [m]")
+    fig.suptitle("Tuning candidates: mean RMS and consistent cells of each group; black = every cell consistent, "
+                 "red = chosen", fontsize=9)
+    return fig
+
+
 def tuning(out, study, specs, records, cells) -> dict:
     """tuning.md, candidates.csv, and the recommended settings as run files and a study file of the Table 6 cells."""
     import os
@@ -415,6 +459,9 @@ def tuning(out, study, specs, records, cells) -> dict:
     files["recommended.yaml"] = ("# The Table 6 cells with the recommended settings, written by the tuning study:\n"
                                  "#   slinav-opt study THIS_FILE --out results/tuning\n"
                                  + to_yaml(recommended))
+    if len(knobs) == 2:
+        files["tuning.png"] = tuning_figure(rows, group_cols, knobs)
+        lines[8:8] = ["![tuning](tuning.png)", ""]
     lines += ["", "Recommended settings: `recommended.yaml` (a study of the Table 6 cells with them) and one run file",
               "per group (`run_*.yaml`).", ""]
     lines += reading_notes(study)

@@ -160,3 +160,5 @@ def test_tuning_over_two_knobs_honours_the_filter_nis_and_breaks_ties_toward_nom
     assert cols == ["grade"]
     chosen = {r["grade"]: (r[pn], r[aw]) for r in rows if r["chosen"]}
     assert chosen == {"none": ("x0.32", "x1"), "fine": ("x1", "x10")}
+    fig = sensitivity.tuning_figure(rows, cols, [pn, aw])
+    assert sum(ax.get_visible() for ax in fig.axes) == 3  # two groups and the colour bar
