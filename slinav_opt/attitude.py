@@ -107,6 +107,26 @@ class AttitudeSchedule:
         return cls(wins, imaging_windows(et_start_s, et_end_s, att_cfg, wins), att_cfg.slew_duration_s,
                    math.radians(att_cfg.imaging_sweep_amplitude_deg))
 
+    def phases(self, et_start_s: float, et_end_s: float) -> list[tuple[float, float, int]]:
+        """(start, end, mode) of every attitude phase covering [et_start_s, et_end_s], in time order."""
+        slew = self.slew_duration_s
+        marks = []
+        for w in self.earth_windows:
+            marks += [(w.start_s - slew, w.start_s, SLEW), (w.start_s, w.end_s, EARTH), (w.end_s, w.end_s + slew, SLEW)]
+        marks += [(w.start_s, w.end_s, IMAGING) for w in self.imaging_windows]
+        cuts = sorted({et_start_s, et_end_s, *[t for a, b, _ in marks for t in (a, b) if et_start_s < t < et_end_s]})
+        out = []
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            if b <= a:
+                continue
+            mid = 0.5 * (a + b)
+            mode = next((m for lo, hi, m in marks if lo <= mid < hi), SCIENCE)
+            if out and out[-1][2] == mode and out[-1][1] == a:
+                out[-1] = (out[-1][0], b, mode)
+            else:
+                out.append((a, b, mode))
+        return out
+
     def dcm_sc_from_eme(self, et_s, r_eme_m, sun_eme_m, earth_eme_m):
         """Attitude (N, 3, 3) at et_s (N,) for spacecraft, Sun and Earth positions about Bennu (N, 3)."""
         return self.evaluate(et_s, r_eme_m, sun_eme_m, earth_eme_m)[0]

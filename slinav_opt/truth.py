@@ -2,7 +2,9 @@
 
 Simulated with the truth model set (16x16 field, detailed SRP with dish
 self-shadowing and perturbed optics, Bennu albedo and infrared, spacecraft
-thermal recoil) by an adaptive DOP853 integrator, or read from SPK + CK
+thermal recoil) by adaptive Runge-Kutta integration phase by phase of the
+attitude profile (DOP853 in science pointing, RK45 where the Sun moves
+across the dish: METHOD_BY_MODE), or read from SPK + CK
 kernels (the user's real OSIRIS-REx kernels, or ones this module wrote).
 """
 
@@ -21,7 +23,7 @@ from scipy.interpolate import CubicHermiteSpline
 from scipy.spatial.transform import Rotation
 
 from . import compiled, dynamics, ephemeris, interrupt, models
-from .attitude import AttitudeSchedule
+from .attitude import EARTH, IMAGING, SCIENCE, SLEW, AttitudeSchedule
 from .constants import NAIF_BENNU, NAIF_SUN
 
 ORX_NAIF_ID = -64
@@ -143,6 +145,31 @@ def _rhs_factory(grav, body, eph, mdl, schedule, gm):
     return rhs
 
 
+# Science pointing keeps the Sun still in the spacecraft frame: a smooth force, DOP853's ground. Slews, Earth
+# pointing and imaging sweeps move the Sun across the dish, whose facets pass in and out of its own shadow: many
+# small jumps in the force, at each of which DOP853 rejects 12-stage steps; RK45 steps over them with a fifth
+# of the evaluations for the same tolerance (tests/test_truth.py checks the accuracy against a tight reference).
+METHOD_BY_MODE = {SCIENCE: "DOP853", SLEW: "RK45", EARTH: "RK45", IMAGING: "RK45"}
+
+
+def _propagate(rhs, y0, et, phases, rtol: float) -> tuple[np.ndarray, int]:
+    """States (len(et), 6) on the record grid, integrating phase by phase (restarting at each boundary)."""
+    states = np.empty((len(et), 6))
+    states[0] = y0
+    y, nfev = np.asarray(y0, dtype=float), 0
+    for a, b, mode in phases:
+        inside = (et > a) & (et <= b)
+        ask = et[inside]
+        if not len(ask) or ask[-1] != b:
+            ask = np.r_[ask, b]  # the phase's end state starts the next phase
+        sol = solve_ivp(rhs, (a, b), y, method=METHOD_BY_MODE[mode], t_eval=ask, rtol=rtol, atol=1e-9)
+        if not sol.success:
+            raise TruthError(f"truth propagation failed at et {a:.1f}: {sol.message}")
+        states[inside] = sol.y[:, :inside.sum()].T
+        y, nfev = sol.y[:, -1], nfev + sol.nfev
+    return states, nfev
+
+
 def simulate(problem, et_start_s: float, et_end_s: float, eph: ephemeris.ArcEphemeris | None = None,
              progress=None) -> Truth:
     """Propagate the truth over [et_start_s, et_end_s] and record it on the arc grid."""
@@ -159,15 +186,13 @@ def simulate(problem, et_start_s: float, et_end_s: float, eph: ephemeris.ArcEphe
     et[-1] = min(et[-1], et_end_s)
     rhs = _rhs_factory(grav, body, eph, mdl, schedule, gm)
     if progress:
-        progress(f"propagating truth over {(et_end_s - et_start_s) / 86400:.2f} days (DOP853, rtol {problem.truth.rtol:g})")
-    sol = solve_ivp(rhs, (et[0], et[-1]), y0, method="DOP853", t_eval=et, rtol=problem.truth.rtol, atol=1e-9)
-    if not sol.success:
-        raise TruthError(f"truth propagation failed: {sol.message}")
-    r, v = sol.y[:3].T.copy(), sol.y[3:].T.copy()
+        progress(f"propagating truth over {(et_end_s - et_start_s) / 86400:.2f} days (rtol {problem.truth.rtol:g})")
+    states, nfev = _propagate(rhs, y0, et, schedule.phases(et[0], et[-1]), problem.truth.rtol)
+    r, v = states[:, :3].copy(), states[:, 3:].copy()
     sun = eph.sun_from_bennu(et)
     dcm, mode = schedule.evaluate(et, r, sun, eph.earth_from_bennu(et))
     acc = _record_accelerations(grav, body, mdl, et, r, sun, dcm, gm)
-    stats = {"rhs_evaluations": int(sol.nfev), "propagation_s": time.perf_counter() - t_wall}
+    stats = {"rhs_evaluations": nfev, "propagation_s": time.perf_counter() - t_wall}
     return Truth(et, r, v, dcm, mode, acc, eph, mdl, schedule, stats)
 
 

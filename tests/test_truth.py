@@ -65,6 +65,43 @@ def test_slews_are_smooth(truth_a_14h):
     assert max(steps) < math.radians(0.2)  # < 0.2 deg per second: no jumps
 
 
+def test_phases_cover_the_arc_in_order(truth_a_14h):
+    tr = truth_a_14h
+    phases = tr.schedule.phases(tr.et_s[0], tr.et_s[-1])
+    assert phases[0][0] == tr.et_s[0] and phases[-1][1] == tr.et_s[-1]
+    assert all(a[1] == b[0] and a[2] != b[2] for a, b in zip(phases[:-1], phases[1:]))
+    for a, b, mode in phases:  # the recorded mode inside each phase is the phase's (slews are the blends)
+        inside = (tr.et_s > a) & (tr.et_s < b)
+        assert set(tr.mode[inside]) <= {mode}
+    modes = [m for _, _, m in phases]
+    i = modes.index(attitude.SLEW)
+    assert modes[i:i + 3] == [attitude.SLEW, attitude.EARTH, attitude.SLEW]
+
+
+def test_truth_integration_error_against_a_tight_reference(truth_a_14h, problem_a):
+    """A slew and the first hour of Earth pointing (the dish's shadow jumps are there), integrated as the truth
+    does (RK45 in these phases) and with DOP853 at rtol 1e-13 / atol 1e-12: within 0.1 mm and 0.1 um/s."""
+    from scipy.integrate import solve_ivp
+
+    tr = truth_a_14h
+    phases = tr.schedule.phases(tr.et_s[0], tr.et_s[-1])
+    i = [m for _, _, m in phases].index(attitude.SLEW)
+    slew, earth = phases[i], phases[i + 1]
+    mdl, body, grav = truth._truth_gravity(problem_a, tr.et_s[0])
+    rhs = truth._rhs_factory(grav, body, tr.eph, mdl, tr.schedule, problem_a.bennu.gm_m3ps2)
+    k = np.searchsorted(tr.et_s, slew[0]) - 1
+    y0 = np.r_[tr.r_eme_m[k], tr.v_eme_mps[k]]
+    grid = np.r_[tr.et_s[k], slew[0], slew[1], earth[0] + 3600.0]
+    phases = [(grid[0], grid[1], attitude.SCIENCE), (grid[1], grid[2], attitude.SLEW), (grid[2], grid[3], attitude.EARTH)]
+    ours, n_ours = truth._propagate(rhs, y0, grid, phases, problem_a.truth.rtol)
+    ref = solve_ivp(rhs, (grid[0], grid[-1]), y0, method="DOP853", t_eval=grid, rtol=1e-13, atol=1e-12)
+    dr = np.linalg.norm(ours[-1, :3] - ref.y[:3, -1])
+    dv = np.linalg.norm(ours[-1, 3:] - ref.y[3:, -1])
+    print(f"truth vs reference after a slew + 1 h Earth pointing: {dr * 1e3:.4f} mm, {dv * 1e6:.4f} um/s "
+          f"({n_ours} vs {ref.nfev} evaluations)")
+    assert dr < 1e-4 and dv < 1e-7
+
+
 def test_rk4_step_two_body_matches_kepler(problem_a):
     body = dynamics.BodyFrame.from_config(problem_a.bennu, 6.0e8)
     zero = forces.GravityField(4.89, 260.0, np.zeros((1, 1)), np.zeros((1, 1)))
