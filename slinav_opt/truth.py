@@ -147,9 +147,13 @@ def _rhs_factory(grav, body, eph, mdl, schedule, gm):
 
 # Science pointing keeps the Sun still in the spacecraft frame: a smooth force, DOP853's ground. Slews, Earth
 # pointing and imaging sweeps move the Sun across the dish, whose facets pass in and out of its own shadow: many
-# small jumps in the force, at each of which DOP853 rejects 12-stage steps; RK45 steps over them with a fifth
-# of the evaluations for the same tolerance (tests/test_truth.py checks the accuracy against a tight reference).
+# small jumps in the force, at each of which DOP853 rejects 12-stage steps. RK45 steps over them with far fewer
+# evaluations; a jump costs a velocity error of the order of the velocity tolerance, hence its tighter one there.
+# One day of Orbit A against DOP853 at rtol = atol = 1e-13: one DOP853 call 5,318 evaluations, 0.12 mm; these
+# phases 2,036 evaluations, 0.18 mm (benchmarks/truth_accuracy.py; tests/test_truth.py checks a slew).
 METHOD_BY_MODE = {SCIENCE: "DOP853", SLEW: "RK45", EARTH: "RK45", IMAGING: "RK45"}
+ATOL_BY_MODE = {SCIENCE: 1e-9, SLEW: (1e-9,) * 3 + (1e-11,) * 3, EARTH: (1e-9,) * 3 + (1e-11,) * 3,
+                IMAGING: (1e-9,) * 3 + (1e-11,) * 3}  # m, m/s
 
 
 def _propagate(rhs, y0, et, phases, rtol: float) -> tuple[np.ndarray, int]:
@@ -162,7 +166,7 @@ def _propagate(rhs, y0, et, phases, rtol: float) -> tuple[np.ndarray, int]:
         ask = et[inside]
         if not len(ask) or ask[-1] != b:
             ask = np.r_[ask, b]  # the phase's end state starts the next phase
-        sol = solve_ivp(rhs, (a, b), y, method=METHOD_BY_MODE[mode], t_eval=ask, rtol=rtol, atol=1e-9)
+        sol = solve_ivp(rhs, (a, b), y, method=METHOD_BY_MODE[mode], t_eval=ask, rtol=rtol, atol=ATOL_BY_MODE[mode])
         if not sol.success:
             raise TruthError(f"truth propagation failed at et {a:.1f}: {sol.message}")
         states[inside] = sol.y[:, :inside.sum()].T
