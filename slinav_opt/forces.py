@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from . import algebra as al
 from .constants import AU_M, SOLAR_FLUX_1AU_WPM2, SPEED_OF_LIGHT_MPS
@@ -244,47 +245,78 @@ def paraboloid_dish(diameter_m: float, depth_m: float, rings: int, sectors: int)
 
 
 def dish_lit_fraction(centres, normals, s_dish, depth_m, focal_m):
-    """1 where a facet centre sees the source without the dish rim in the way, else 0 (numpy).
+    """1 where a facet centre sees the source without the dish rim in the way, else 0: (N, K).
 
     s_dish (N, 3) unit vectors toward the source. A ray p + t s from a facet
     centre on the surface meets the paraboloid again at t = -b/a; the facet is
-    shadowed if that point lies on the dish (0 <= x <= depth).
+    shadowed if that point lies on the dish (0 <= x <= depth). Compiled (numba):
+    the truth asks for one state thousands of times and for the accelerometer's
+    quadrature points in one call of ~60,000.
     """
-    s = np.atleast_2d(s_dish)[:, None, :]  # (N, 1, 3)
-    p = centres[None, :, :]
-    a = s[..., 1] ** 2 + s[..., 2] ** 2
-    b = 2 * (p[..., 1] * s[..., 1] + p[..., 2] * s[..., 2]) - 4 * focal_m * s[..., 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(a > 1e-15, -b / a, -1.0)
-    x_hit = p[..., 0] + t * s[..., 0]
-    shadowed = (t > 1e-9) & (x_hit >= 0.0) & (x_hit <= depth_m)
-    facing = np.sum(normals[None] * s, axis=-1) > 0
-    return np.where(facing & ~shadowed, 1.0, 0.0)
+    s = np.ascontiguousarray(np.atleast_2d(s_dish), dtype=float)
+    out = np.empty((len(s), len(centres)))
+    _dish_lit(np.ascontiguousarray(centres, dtype=float), np.ascontiguousarray(normals, dtype=float), s,
+              float(depth_m), float(focal_m), out)
+    return out
+
+
+@njit(cache=True)
+def _rim_hit(px, py, pz, sx, sy, sz, depth_m, focal_m):
+    """Whether the ray p + t s (t > 0) from a point on the paraboloid meets the dish again."""
+    a = sy * sy + sz * sz
+    b = 2 * (py * sy + pz * sz) - 4 * focal_m * sx
+    t = -b / a if a > 1e-15 else -1.0
+    x_hit = px + t * sx
+    return t > 1e-9 and x_hit >= 0.0 and x_hit <= depth_m
+
+
+@njit(cache=True)
+def _dish_lit(centres, normals, s, depth_m, focal_m, out):
+    for i in range(s.shape[0]):
+        sx, sy, sz = s[i, 0], s[i, 1], s[i, 2]
+        for k in range(centres.shape[0]):
+            facing = normals[k, 0] * sx + normals[k, 1] * sy + normals[k, 2] * sz > 0
+            shadowed = _rim_hit(centres[k, 0], centres[k, 1], centres[k, 2], sx, sy, sz, depth_m, focal_m)
+            out[i, k] = 1.0 if facing and not shadowed else 0.0
 
 
 def dish_single_bounce(centres, normals, areas, specular, s_dish, depth_m, focal_m, lit=None):
-    """Force / pressure (m^2, dish frame, numpy) of sunlight that the dish reflects into itself.
+    """Force / pressure (m^2, dish frame) of sunlight that the dish reflects into itself: (N, 3).
 
     The plate formula lets specularly reflected light leave for good. Where the
     reflected ray from a lit facet meets the bowl again, the dish also absorbs
     that light's momentum (rho_s A cos(theta) along the reflected direction);
     the second surface's own re-reflection is neglected (rho_s^2 ~ 0.17).
     """
-    s = np.atleast_2d(s_dish)[:, None, :]  # (N, 1, 3)
-    n = normals[None]
-    cos_t = np.sum(n * s, axis=-1)  # (N, F)
-    refl = -s + 2 * cos_t[..., None] * n  # reflected direction of the incoming -s
-    p = centres[None]
-    a = refl[..., 1] ** 2 + refl[..., 2] ** 2
-    b = 2 * (p[..., 1] * refl[..., 1] + p[..., 2] * refl[..., 2]) - 4 * focal_m * refl[..., 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(a > 1e-15, -b / a, -1.0)
-    x_hit = p[..., 0] + t * refl[..., 0]
+    s = np.ascontiguousarray(np.atleast_2d(s_dish), dtype=float)
     if lit is None:
-        lit = dish_lit_fraction(centres, normals, s_dish, depth_m, focal_m)
-    hits = (t > 1e-9) & (x_hit >= 0.0) & (x_hit <= depth_m) & (cos_t > 0) & (lit > 0)
-    weight = np.where(hits, specular * areas[None] * cos_t, 0.0)
-    return np.sum(weight[..., None] * refl, axis=1)
+        lit = dish_lit_fraction(centres, normals, s, depth_m, focal_m)
+    out = np.zeros((len(s), 3))
+    weights = np.ascontiguousarray(np.asarray(specular, dtype=float) * np.asarray(areas, dtype=float))
+    _dish_bounce(np.ascontiguousarray(centres, dtype=float), np.ascontiguousarray(normals, dtype=float), weights, s,
+                 np.ascontiguousarray(np.broadcast_to(lit, (len(s), len(centres))), dtype=float), float(depth_m),
+                 float(focal_m), out)
+    return out
+
+
+@njit(cache=True)
+def _dish_bounce(centres, normals, weights, s, lit, depth_m, focal_m, out):
+    for i in range(s.shape[0]):
+        sx, sy, sz = s[i, 0], s[i, 1], s[i, 2]
+        fx = fy = fz = 0.0
+        for k in range(centres.shape[0]):
+            nx, ny, nz = normals[k, 0], normals[k, 1], normals[k, 2]
+            cos_t = nx * sx + ny * sy + nz * sz
+            if cos_t <= 0 or lit[i, k] <= 0:
+                continue
+            c2 = 2 * cos_t
+            rx, ry, rz = -sx + c2 * nx, -sy + c2 * ny, -sz + c2 * nz  # reflected direction of the incoming -s
+            if _rim_hit(centres[k, 0], centres[k, 1], centres[k, 2], rx, ry, rz, depth_m, focal_m):
+                w = weights[k] * cos_t
+                fx += w * rx
+                fy += w * ry
+                fz += w * rz
+        out[i, 0], out[i, 1], out[i, 2] = fx, fy, fz
 
 
 # ---------------------------------------------------- albedo and IR --
@@ -299,29 +331,47 @@ def sphere_facets(radius_m: float, count: int):
 
 
 def body_radiation_sources(r_eme_m, sun_unit_eme, facet_centres_eme, facet_normals_eme, facet_areas_m2, solar_flux_wpm2, albedo):
-    """Irradiance (W/m^2) and unit direction toward the source of Bennu's reflected and emitted light (numpy).
+    """Irradiance (W/m^2) and unit direction toward the source of Bennu's reflected and emitted light.
 
     Lambertian facets; albedo light from the lit facets, thermal infrared from
     instantaneous radiative equilibrium of the dayside (absorbed = emitted, so
     the emissivity cancels from the emitted flux). Each source is lumped into
     its flux-weighted mean direction, which over the ~20 deg the body spans at
-    1 km changes the pressure by well under 1 %.
+    1 km changes the pressure by well under 1 %. Returns [(e_albedo (N,),
+    d_albedo (N, 3)), (e_ir, d_ir)]; compiled (numba) over samples x facets.
     """
-    r = np.atleast_2d(r_eme_m)  # (N, 3)
-    sun = np.atleast_2d(sun_unit_eme)
-    rho = r[:, None, :] - facet_centres_eme[None]  # facet -> spacecraft
-    dist = np.linalg.norm(rho, axis=-1)
-    rho_hat = rho / dist[..., None]
-    cos_sc = np.clip(np.sum(rho_hat * facet_normals_eme[None], axis=-1), 0, None)
-    cos_sun = np.clip(sun @ facet_normals_eme.T, 0, None)  # (N, F)
-    geom = cos_sc * cos_sun * facet_areas_m2[None] / (math.pi * dist**2)
-    flux = np.reshape(solar_flux_wpm2, (-1, 1))
-    e_alb = albedo * flux * geom  # (N, F)
-    e_ir = (1.0 - albedo) * flux * geom
-    out = []
-    for e in (e_alb, e_ir):
-        tot = e.sum(axis=1)
-        d = -(e[..., None] * rho_hat).sum(axis=1)
-        d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-300)
-        out.append((tot, d))
-    return out
+    r = np.ascontiguousarray(np.atleast_2d(r_eme_m), dtype=float)  # (N, 3)
+    sun = np.ascontiguousarray(np.broadcast_to(np.atleast_2d(sun_unit_eme), r.shape), dtype=float)
+    flux = np.ascontiguousarray(np.broadcast_to(np.reshape(solar_flux_wpm2, (-1,)), (len(r),)), dtype=float)
+    e, d = np.empty((len(r), 2)), np.empty((len(r), 2, 3))
+    _body_light(r, sun, np.ascontiguousarray(facet_centres_eme, dtype=float),
+                np.ascontiguousarray(facet_normals_eme, dtype=float), np.ascontiguousarray(facet_areas_m2, dtype=float),
+                flux, float(albedo), e, d)
+    return [(e[:, 0], d[:, 0]), (e[:, 1], d[:, 1])]
+
+
+@njit(cache=True)
+def _body_light(r, sun, centres, normals, areas, flux, albedo, e, d):
+    for i in range(r.shape[0]):
+        geom_sum = 0.0
+        dx = dy = dz = 0.0
+        for f in range(centres.shape[0]):
+            nx, ny, nz = normals[f, 0], normals[f, 1], normals[f, 2]
+            cos_sun = sun[i, 0] * nx + sun[i, 1] * ny + sun[i, 2] * nz
+            if cos_sun <= 0:
+                continue
+            px, py, pz = r[i, 0] - centres[f, 0], r[i, 1] - centres[f, 1], r[i, 2] - centres[f, 2]  # facet -> spacecraft
+            dist = math.sqrt(px * px + py * py + pz * pz)
+            px, py, pz = px / dist, py / dist, pz / dist
+            cos_sc = px * nx + py * ny + pz * nz
+            if cos_sc <= 0:
+                continue
+            g = cos_sc * cos_sun * areas[f] / (math.pi * dist * dist)
+            geom_sum += g
+            dx -= g * px
+            dy -= g * py
+            dz -= g * pz
+        norm = max(math.sqrt(dx * dx + dy * dy + dz * dz), 1e-300)
+        for j, share in enumerate((albedo, 1.0 - albedo)):  # the same geometry: the two sources differ in flux only
+            e[i, j] = share * flux[i] * geom_sum
+            d[i, j, 0], d[i, j, 1], d[i, j, 2] = dx / norm, dy / norm, dz / norm
