@@ -173,7 +173,7 @@ def plate_functions(plates: forces.PlateModel):
                          [srp(s, p, lit), thermal(s, p, lit, frac), body(d_alb, e_alb, s), body(d_ir, e_ir, s)],
                          ["s_sc", "p_npm2", "lit", "recoil_fraction", "d_albedo_sc", "p_albedo", "d_ir_sc", "p_ir"],
                          ["srp", "thermal", "albedo", "infrared"])
-        _PLATE_FUNCTIONS[key] = (plates, *(_Batched(compiled.compiled(f), f) for f in (srp, thermal, body, ng)))
+        _PLATE_FUNCTIONS[key] = (plates, *(_Batched(f) for f in (srp, thermal, body, ng)))
     return _PLATE_FUNCTIONS[key][1:4]
 
 
@@ -206,13 +206,21 @@ def _plate_key(plates: forces.PlateModel) -> str:
 class _Batched:
     """A Function evaluated over m samples at once, its map built once per m (building one costs ~20 ms).
 
-    fn is what is evaluated (compiled where possible); symbolic is the CasADi
-    expression graph it came from (derivatives, checks).
+    fn is what is evaluated: compiled on first use (a C compile of ~1.5 s per plate
+    model, then kept on disk), so a function never evaluated is never compiled;
+    symbolic is the CasADi expression graph it came from (derivatives, checks).
     """
 
-    def __init__(self, fn: ca.Function, symbolic: ca.Function):
-        self.fn, self.symbolic = fn, symbolic
+    def __init__(self, symbolic: ca.Function):
+        self.symbolic = symbolic
+        self._fn: ca.Function | None = None
         self._maps: dict[int, ca.Function] = {}
+
+    @property
+    def fn(self) -> ca.Function:
+        if self._fn is None:
+            self._fn = compiled.compiled(self.symbolic)
+        return self._fn
 
     def map(self, m: int) -> ca.Function:
         f = self._maps.get(m)
