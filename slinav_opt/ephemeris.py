@@ -35,6 +35,7 @@ GM_BARYCENTRE_M3PS2 = {
 }
 
 _LOADED: set[str] = set()
+_STANDARD_LOADED: list[bool] = []  # non-empty once the standard kernels are furnished
 ARC_MARGIN_S = 3 * 3600.0  # covers two-way light time (~40 min at 2 AU) and Doppler count intervals
 
 
@@ -59,6 +60,8 @@ def standard_kernels() -> list[Path]:
 
 def load_kernels(extra=()) -> None:
     """Furnish the standard kernels and any extra ones, each once per process."""
+    if not extra and _STANDARD_LOADED:  # every time conversion asks: answer without touching the file system
+        return
     for path in [*standard_kernels(), *map(Path, extra)]:
         key = str(path.resolve())
         if key in _LOADED:
@@ -67,6 +70,7 @@ def load_kernels(extra=()) -> None:
             raise EphemerisError(f"kernel not found: {path}")
         sp.furnsh(key)
         _LOADED.add(key)
+    _STANDARD_LOADED.append(True)
 
 
 def _covered(windows, et0: float, et1: float) -> bool:

@@ -54,7 +54,7 @@ def dcm_bennu_from_eme(et_s: float, bennu) -> np.ndarray:
 
 
 def dcm_rtn_from_eme(r, v):
-    """Rows: radial, transverse (in-track), normal unit vectors of the state (r, v)."""
+    """Rows: radial, transverse (in-track), normal unit vectors of the state (r, v); (N, 3, 3) for (N, 3) states."""
     r_hat = al.unit(r)
     n_hat = al.unit(al.cross(r, v))
     t_hat = al.cross(n_hat, r_hat)
@@ -62,7 +62,7 @@ def dcm_rtn_from_eme(r, v):
         import casadi as ca
 
         return ca.horzcat(r_hat, t_hat, n_hat).T
-    return np.vstack([r_hat, t_hat, n_hat])
+    return np.stack([r_hat, t_hat, n_hat], axis=-2)
 
 
 def geodetic_from_itrf(r_itrf_m) -> tuple[float, float, float]:

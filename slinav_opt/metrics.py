@@ -39,24 +39,20 @@ def acceleration_table(problem, truth) -> dict:
 
 def rtn_errors(r_est_m, r_true_m, v_true_mps) -> np.ndarray:
     """Position error (estimate - truth) in the truth's RTN frame, (N, 3)."""
-    out = np.empty_like(r_est_m)
-    for i in range(len(r_est_m)):
-        out[i] = frames.dcm_rtn_from_eme(r_true_m[i], v_true_mps[i]) @ (r_est_m[i] - r_true_m[i])
-    return out
+    m = frames.dcm_rtn_from_eme(np.asarray(r_true_m), np.asarray(v_true_mps))
+    return np.einsum("nij,nj->ni", m, np.asarray(r_est_m) - r_true_m)
 
 
 def rtn_sigmas(cov_pos_eme, r_true_m, v_true_mps) -> np.ndarray:
     """1-sigma position uncertainty along R, T, N from EME covariances (N, 3, 3)."""
-    out = np.empty((len(cov_pos_eme), 3))
-    for i, c in enumerate(cov_pos_eme):
-        m = frames.dcm_rtn_from_eme(r_true_m[i], v_true_mps[i])
-        out[i] = np.sqrt(np.clip(np.diag(m @ c @ m.T), 0, None))
-    return out
+    m = frames.dcm_rtn_from_eme(np.asarray(r_true_m), np.asarray(v_true_mps))
+    return np.sqrt(np.clip(np.einsum("nij,njk,nik->ni", m, np.asarray(cov_pos_eme), m), 0, None))
 
 
 def nees(err_eme, cov_eme) -> np.ndarray:
     """Normalized estimation error squared e^T P^-1 e per epoch."""
-    return np.array([e @ np.linalg.solve(c, e) for e, c in zip(err_eme, cov_eme)])
+    err_eme = np.asarray(err_eme)
+    return np.einsum("ni,ni->n", err_eme, np.linalg.solve(np.asarray(cov_eme), err_eme[..., None])[..., 0])
 
 
 def score(est, truth, passes, score_from_pass: int) -> dict:
