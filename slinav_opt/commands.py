@@ -220,6 +220,7 @@ def _timed_prepare(run, problem, timings, checked):
     t = time.perf_counter()
     sc = scenario.build(problem, run, progress, checked=checked)
     timings["scenario_s"] = time.perf_counter() - t
+    timings.update(sc.timings)  # of which: the truth world, this profile's observations
     t = time.perf_counter()
     prob = odproblem.build(sc, progress)
     timings["od_problem_s"] = time.perf_counter() - t

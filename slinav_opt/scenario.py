@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -51,6 +53,7 @@ class Scenario:
     dropped: dict = field(default_factory=dict)  # observations read but outside the arc, per type
     attitude: AttitudeKnowledge = field(default_factory=AttitudeKnowledge)
     a_priori: tuple | None = None  # (state (6,), sigma (6,)) from the run file; None = drawn about the truth
+    timings: dict = field(default_factory=dict)  # truth_world_s (propagated or read from the cache), observations_s
 
     @property
     def passes(self):
@@ -170,6 +173,7 @@ def build(problem, run, progress=None, truth_world: truth.Truth | None = None, c
     et0, et1 = arc_bounds(problem, run)
     if checked is None and run.observations_tdm is not None:  # simulated data are checked after simulation below
         checked = precheck(problem, run)
+    t = time.perf_counter()
     if run.truthless:
         truth_world = None
         eph, attitude = _knowledge_without_truth(problem, run, et0, et1, say)
@@ -177,6 +181,8 @@ def build(problem, run, progress=None, truth_world: truth.Truth | None = None, c
         if truth_world is None:
             truth_world = _truth(problem, run, et0, et1, say)
         eph, attitude = truth_world.eph, AttitudeKnowledge(truth=truth_world)
+    timings = {"truth_world_s": time.perf_counter() - t}
+    t = time.perf_counter()
     dropped = {}
     if run.observations_tdm is not None:
         obs, dropped = checked
@@ -191,7 +197,9 @@ def build(problem, run, progress=None, truth_world: truth.Truth | None = None, c
         obs = tracking.simulate(problem, run, eph, truth_world, passes, run.seed, ephemeris.utc_second_grid)
     used = obs.select(run.measurements, _dropped_passes(problem, run))
     _check_types(run, used, et0, et1)
-    return Scenario(problem, run, et0, et1, eph, truth_world, obs, used, dropped, attitude, a_priori_state(problem, run, et0))
+    timings["observations_s"] = time.perf_counter() - t
+    return Scenario(problem, run, et0, et1, eph, truth_world, obs, used, dropped, attitude, a_priori_state(problem, run, et0),
+                    timings)
 
 
 def _truth(problem, run, et0, et1, say) -> truth.Truth:
