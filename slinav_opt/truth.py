@@ -189,6 +189,7 @@ def simulate(problem, et_start_s: float, et_end_s: float, eph: ephemeris.ArcEphe
     et = et_start_s + step * np.arange(n)
     et[-1] = min(et[-1], et_end_s)
     rhs = _rhs_factory(grav, body, eph, mdl, schedule, gm)
+    rhs(et[0], y0)  # compiles (or loads) what it evaluates first: from here on every step checks for interrupts
     if progress:
         progress(f"propagating truth over {(et_end_s - et_start_s) / 86400:.2f} days (rtol {problem.truth.rtol:g})")
     states, nfev = _propagate(rhs, y0, et, schedule.phases(et[0], et[-1]), problem.truth.rtol)
