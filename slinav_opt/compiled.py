@@ -68,3 +68,34 @@ def compiled(fn: ca.Function) -> ca.Function:
     ext = ca.external(fn.name(), str(lib))
     _LOADED[key] = ext
     return ext
+
+
+class Evaluator:
+    """One Function evaluated in place on preallocated numpy buffers.
+
+    Calling a CasADi Function with numpy arguments converts every argument to a
+    DM and every result back (~80 us for the truth's plate model, whose own
+    arithmetic takes ~5 us); the truth calls it once per integration stage.
+    Inputs and outputs are dense; matrices are flattened column-major.
+    """
+
+    def __init__(self, fn: ca.Function):
+        import numpy as np
+
+        for i in range(fn.n_in()):
+            if fn.nnz_in(i) != fn.numel_in(i):
+                raise ValueError(f"{fn.name()}: input {fn.name_in(i)} is sparse")
+        self.fn = fn
+        self._args = [np.zeros(fn.nnz_in(i)) for i in range(fn.n_in())]
+        self._res = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
+        self._buf, self._eval = fn.buffer()
+        for i, a in enumerate(self._args):
+            self._buf.set_arg(i, memoryview(a))
+        for j, r in enumerate(self._res):
+            self._buf.set_res(j, memoryview(r))
+
+    def __call__(self, *values):
+        for a, v in zip(self._args, values, strict=True):
+            a[:] = v
+        self._eval()
+        return [r.copy() for r in self._res]

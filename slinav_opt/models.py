@@ -168,10 +168,11 @@ def plate_functions(plates: forces.PlateModel):
         srp = ca.Function("srp_sc", [s, p, lit], [forces.plate_acceleration_sc(plates, s, p, lit)])
         thermal = ca.Function("thermal_sc", [s, p, lit, frac], [forces.thermal_recoil_sc(plates, s, p, frac, lit)])
         body = ca.Function("body_light_sc", [s, p, n_arr], [forces.plate_acceleration_sc(plates, s, p, array_normal_sc=n_arr)])
-        d_alb, d_ir, e_alb, e_ir = ca.SX.sym("d_albedo_sc", 3), ca.SX.sym("d_ir_sc", 3), ca.SX.sym("p_albedo"), ca.SX.sym("p_ir")
-        ng = ca.Function("ng_sc", [s, p, lit, frac, d_alb, e_alb, d_ir, e_ir],
-                         [srp(s, p, lit), thermal(s, p, lit, frac), body(d_alb, e_alb, s), body(d_ir, e_ir, s)],
-                         ["s_sc", "p_npm2", "lit", "recoil_fraction", "d_albedo_sc", "p_albedo", "d_ir_sc", "p_ir"],
+        d_body, e_alb, e_ir = ca.SX.sym("d_body_sc", 3), ca.SX.sym("p_albedo"), ca.SX.sym("p_ir")
+        per_pressure = body(d_body, 1.0, s)  # Bennu's reflected and emitted light arrive from one direction
+        ng = ca.Function("ng_sc", [s, p, lit, frac, d_body, e_alb, e_ir],
+                         ca.cse([srp(s, p, lit), thermal(s, p, lit, frac), e_alb * per_pressure, e_ir * per_pressure]),
+                         ["s_sc", "p_npm2", "lit", "recoil_fraction", "d_body_sc", "p_albedo", "p_ir"],
                          ["srp", "thermal", "albedo", "infrared"])
         _PLATE_FUNCTIONS[key] = (plates, *(_Batched(f) for f in (srp, thermal, body, ng)))
     return _PLATE_FUNCTIONS[key][1:4]
@@ -222,6 +223,13 @@ class _Batched:
             self._fn = compiled.compiled(self.symbolic)
         return self._fn
 
+    @property
+    def single(self) -> compiled.Evaluator:
+        """fn for one sample, without the per-call conversion of arguments (see compiled.Evaluator)."""
+        if not hasattr(self, "_single"):
+            self._single = compiled.Evaluator(self.fn)
+        return self._single
+
     def map(self, m: int) -> ca.Function:
         f = self._maps.get(m)
         if f is None:
@@ -258,17 +266,21 @@ def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, c
         if models.self_shadowing:
             k0, dish = models.dish["first"], models.dish
             lit[:, k0:] = forces.dish_lit_fraction(dish["centres"], dish["normals"], s_sc, dish["depth_m"], dish["focal_m"])
-        body = [(np.zeros(m), np.tile([1.0, 0.0, 0.0], (m, 1)))] * 2  # no light from Bennu: zero pressure
+        e_alb, e_ir, d_body = np.zeros(m), np.zeros(m), np.tile([1.0, 0.0, 0.0], (m, 1))  # no light from Bennu
         if models.albedo_enabled:
             flux = SOLAR_FLUX_1AU_WPM2 * (AU_M / np.linalg.norm(sun, axis=1)) ** 2
             u_sun = sun / np.linalg.norm(sun, axis=1, keepdims=True)
-            body = [(e / SPEED_OF_LIGHT_MPS, np.einsum("nij,nj->ni", dcm, d_eme))
-                    for e, d_eme in _body_sources(r, u_sun, facets, flux, models.albedo, body_light_stride)]
-        (e_alb, d_alb), (e_ir, d_ir) = body
-        parts = ng_fn.map(m)(s_sc.T, p[None, :], lit.T, models.thermal_recoil_fraction, d_alb.T, e_alb[None, :],
-                             d_ir.T, e_ir[None, :])
+            (e_alb, d_alb), (e_ir, _) = _body_sources(r, u_sun, facets, flux, models.albedo, body_light_stride)
+            e_alb, e_ir = e_alb / SPEED_OF_LIGHT_MPS, e_ir / SPEED_OF_LIGHT_MPS  # one direction: the same lit dayside
+            d_body = np.einsum("nij,nj->ni", dcm, d_alb)
+        if m == 1:  # the truth's integrator asks for one state at a time
+            parts = [a[None, :] for a in ng_fn.single(s_sc[0], p[0], lit[0], models.thermal_recoil_fraction, d_body[0],
+                                                      e_alb[0], e_ir[0])]
+        else:
+            parts = [np.asarray(a).T for a in ng_fn.map(m)(s_sc.T, p[None, :], lit.T, models.thermal_recoil_fraction,
+                                                           d_body.T, e_alb[None, :], e_ir[None, :])]
         for key, a in zip(("srp", "thermal", "albedo", "infrared"), parts):
-            out[key][sl] = np.asarray(a).T
+            out[key][sl] = a
         if models.single_bounce:
             k0, dish = models.dish["first"], models.dish
             f = forces.dish_single_bounce(dish["centres"], dish["normals"], models.plates.areas_m2[k0:],

@@ -117,11 +117,11 @@ def _truth_gravity(problem, et_start_s: float):
     return mdl, body, dynamics.gravity_function(mdl.gravity, body, "truth_gravity")
 
 
-def _gravity_total(grav: ca.Function) -> ca.Function:
-    """a_gm + a_sh + a_sun in one compiled call (the single-state right-hand side calls it ~5,000 times a day)."""
+def _gravity_total(grav: ca.Function) -> compiled.Evaluator:
+    """a_gm + a_sh + a_sun in one compiled call (the single-state right-hand side calls it ~2,000 times a day)."""
     args = [ca.SX.sym(grav.name_in(i), grav.size1_in(i)) for i in range(grav.n_in())]
     a_gm, a_sh, a_sun = grav(*args)
-    return compiled.compiled(ca.Function(f"{grav.name()}_total", args, [a_gm + a_sh + a_sun]))
+    return compiled.Evaluator(compiled.compiled(ca.Function(f"{grav.name()}_total", args, [a_gm + a_sh + a_sun])))
 
 
 def _rhs_factory(grav, body, eph, mdl, schedule, gm):
@@ -139,7 +139,7 @@ def _rhs_factory(grav, body, eph, mdl, schedule, gm):
         interrupt.check()
         r = y[:3]
         a_ng, sun = ng_eme(t, r)
-        a_grav = total(r, body.w_rad(t), sun, gm).full().ravel()
+        a_grav = total(r, body.w_rad(t), sun, gm)[0]
         return np.concatenate([y[3:], a_grav + a_ng])
 
     return rhs
