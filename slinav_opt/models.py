@@ -216,6 +216,7 @@ class _Batched:
         self.symbolic = symbolic
         self._fn: ca.Function | None = None
         self._maps: dict[int, ca.Function] = {}
+        self._evaluators: dict[int, compiled.Evaluator] = {}
 
     @property
     def fn(self) -> ca.Function:
@@ -223,12 +224,14 @@ class _Batched:
             self._fn = compiled.compiled(self.symbolic)
         return self._fn
 
-    @property
-    def single(self) -> compiled.Evaluator:
-        """fn for one sample, without the per-call conversion of arguments (see compiled.Evaluator)."""
-        if not hasattr(self, "_single"):
-            self._single = compiled.Evaluator(self.fn)
-        return self._single
+    def evaluator(self, m: int) -> compiled.Evaluator:
+        """map(m) on preallocated buffers (see compiled.Evaluator): for m samples of (k,) inputs, pass (m, k)
+        arrays flattened row by row; each output comes back as (m * size,), row by row."""
+        ev = self._evaluators.pop(m, None) or compiled.Evaluator(self.fn if m == 1 else self.map(m))
+        self._evaluators[m] = ev  # most recent last: a few buffers of up to ~30 MB each are kept
+        while len(self._evaluators) > 3:
+            self._evaluators.pop(next(iter(self._evaluators)))
+        return ev
 
     def map(self, m: int) -> ca.Function:
         f = self._maps.get(m)
@@ -273,14 +276,10 @@ def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, c
             (e_alb, d_alb), (e_ir, _) = _body_sources(r, u_sun, facets, flux, models.albedo, body_light_stride)
             e_alb, e_ir = e_alb / SPEED_OF_LIGHT_MPS, e_ir / SPEED_OF_LIGHT_MPS  # one direction: the same lit dayside
             d_body = np.einsum("nij,nj->ni", dcm, d_alb)
-        if m == 1:  # the truth's integrator asks for one state at a time
-            parts = [a[None, :] for a in ng_fn.single(s_sc[0], p[0], lit[0], models.thermal_recoil_fraction, d_body[0],
-                                                      e_alb[0], e_ir[0])]
-        else:
-            parts = [np.asarray(a).T for a in ng_fn.map(m)(s_sc.T, p[None, :], lit.T, models.thermal_recoil_fraction,
-                                                           d_body.T, e_alb[None, :], e_ir[None, :])]
+        parts = ng_fn.evaluator(m)(s_sc.ravel(), p, lit.ravel(), np.full(m, models.thermal_recoil_fraction),
+                                   d_body.ravel(), e_alb, e_ir)
         for key, a in zip(("srp", "thermal", "albedo", "infrared"), parts):
-            out[key][sl] = a
+            out[key][sl] = a.reshape(m, 3)
         if models.single_bounce:
             k0, dish = models.dish["first"], models.dish
             f = forces.dish_single_bounce(dish["centres"], dish["normals"], models.plates.areas_m2[k0:],
