@@ -127,6 +127,7 @@ def solve_arc(problem, run, label, with_ipopt=True):
     t = T()
     sc = scenario.build(problem, run)
     out["truth_s"] = sc.truth.stats.get("propagation_s", float("nan"))
+    out["truth_rhs_evaluations"] = sc.truth.stats.get("rhs_evaluations")
     out["simulate_s"] = T() - t
     t = T()
     op = odproblem.build(sc)
