@@ -1,4 +1,4 @@
-# The Table 6 cells with the recommended process noise, written by the tuning study:
+# The Table 6 cells with the recommended settings, written by the tuning study:
 #   slinav-opt study THIS_FILE --out results/tuning
 base: ../../../configs/orbit_a_batch.yaml
 profiles: 10
@@ -12,6 +12,10 @@ axes:
       - range
       - doppler
       process_noise_sigma_mps2: 5.6000000000000005e-09
+      weights:
+        range: 1.0
+        doppler: 1.0
+        accelerometer: 1.0
     A_1e-08:
       problem: ../../../problems/orex_orbit_a.yaml
       accelerometer_sigma_mps2: 1.0e-08
@@ -19,7 +23,11 @@ axes:
       - range
       - doppler
       - accelerometer
-      process_noise_sigma_mps2: 5.6000000000000005e-09
+      process_noise_sigma_mps2: 3.2e-09
+      weights:
+        range: 1.0
+        doppler: 1.0
+        accelerometer: 1.0
     A_1e-09:
       problem: ../../../problems/orex_orbit_a.yaml
       accelerometer_sigma_mps2: 1.0e-09
@@ -27,7 +35,11 @@ axes:
       - range
       - doppler
       - accelerometer
-      process_noise_sigma_mps2: 5.6000000000000005e-09
+      process_noise_sigma_mps2: 1.8e-09
+      weights:
+        range: 1.0
+        doppler: 1.0
+        accelerometer: 1.0
     A_1e-10:
       problem: ../../../problems/orex_orbit_a.yaml
       accelerometer_sigma_mps2: 1.0e-10
@@ -35,14 +47,22 @@ axes:
       - range
       - doppler
       - accelerometer
-      process_noise_sigma_mps2: 5.6000000000000005e-09
+      process_noise_sigma_mps2: 1.8e-09
+      weights:
+        range: 1.0
+        doppler: 1.0
+        accelerometer: 10.0
     B_dsn-only:
       problem: ../../../problems/orex_orbit_b.yaml
       accelerometer_sigma_mps2: null
       measurements:
       - range
       - doppler
-      process_noise_sigma_mps2: 2.8000000000000003e-09
+      process_noise_sigma_mps2: 9.0e-10
+      weights:
+        range: 1.0
+        doppler: 1.0
+        accelerometer: 1.0
     B_1e-08:
       problem: ../../../problems/orex_orbit_b.yaml
       accelerometer_sigma_mps2: 1.0e-08
@@ -50,7 +70,11 @@ axes:
       - range
       - doppler
       - accelerometer
-      process_noise_sigma_mps2: 2.8000000000000003e-09
+      process_noise_sigma_mps2: 9.0e-10
+      weights:
+        range: 1.0
+        doppler: 1.0
+        accelerometer: 1.0
     B_1e-09:
       problem: ../../../problems/orex_orbit_b.yaml
       accelerometer_sigma_mps2: 1.0e-09
@@ -58,7 +82,11 @@ axes:
       - range
       - doppler
       - accelerometer
-      process_noise_sigma_mps2: 2.8000000000000003e-09
+      process_noise_sigma_mps2: 1.6e-09
+      weights:
+        range: 1.0
+        doppler: 1.0
+        accelerometer: 1.0
     B_1e-10:
       problem: ../../../problems/orex_orbit_b.yaml
       accelerometer_sigma_mps2: 1.0e-10
@@ -66,7 +94,11 @@ axes:
       - range
       - doppler
       - accelerometer
-      process_noise_sigma_mps2: 2.8000000000000003e-09
+      process_noise_sigma_mps2: 1.6e-09
+      weights:
+        range: 1.0
+        doppler: 1.0
+        accelerometer: 3.16
   dsn:
   - full
   - reduced

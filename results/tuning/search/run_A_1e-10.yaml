@@ -1,4 +1,4 @@
-# Recommended by the tuning study (process_noise_sigma_mps2 x0.56), written by the tool.
+# Recommended by the tuning study (process_noise_sigma_mps2 x0.18, weights.accelerometer x10), written by the tool.
 problem: ../../../problems/orex_orbit_a.yaml
 estimator: batch
 seed: 1
@@ -8,11 +8,11 @@ measurements:
 - doppler
 - accelerometer
 accelerometer_sigma_mps2: 1.0e-10
-process_noise_sigma_mps2: 5.6000000000000005e-09
+process_noise_sigma_mps2: 1.8e-09
 weights:
   range: 1.0
   doppler: 1.0
-  accelerometer: 1.0
+  accelerometer: 10.0
 parameters:
   gm:
     mode: estimated

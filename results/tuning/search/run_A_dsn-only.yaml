@@ -1,4 +1,4 @@
-# Recommended by the tuning study (process_noise_sigma_mps2 x0.56), written by the tool.
+# Recommended by the tuning study (process_noise_sigma_mps2 x0.56, weights.accelerometer x1), written by the tool.
 problem: ../../../problems/orex_orbit_a.yaml
 estimator: batch
 seed: 1
