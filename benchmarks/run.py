@@ -124,11 +124,15 @@ def scipy_least_squares(prob, x0_guess):
 
 def solve_arc(problem, run, label, with_ipopt=True):
     out = {}
+    et0, et1 = scenario.arc_bounds(problem, run)
+    t = T()
+    fresh = truth.simulate(problem, et0, et1)  # always propagated here: the cache below may hold an older one
+    out["truth_s"] = T() - t
+    out["truth_rhs_evaluations"] = fresh.stats["rhs_evaluations"]
+    del fresh
     t = T()
     sc = scenario.build(problem, run)
-    out["truth_s"] = sc.truth.stats.get("propagation_s", float("nan"))
-    out["truth_rhs_evaluations"] = sc.truth.stats.get("rhs_evaluations")
-    out["simulate_s"] = T() - t
+    out["simulate_s"] = T() - t  # the scenario: the truth world (or its cache) and this profile's observations
     t = T()
     op = odproblem.build(sc)
     out["od_problem_s"] = T() - t
