@@ -149,11 +149,12 @@ def _rhs_factory(grav, body, eph, mdl, schedule, gm):
 # pointing and imaging sweeps move the Sun across the dish, whose facets pass in and out of its own shadow: many
 # small jumps in the force, at each of which DOP853 rejects 12-stage steps. RK45 steps over them with far fewer
 # evaluations; a jump costs a velocity error of the order of the velocity tolerance, hence its tighter one there.
-# One day of Orbit A against DOP853 at rtol = atol = 1e-13: one DOP853 call 5,318 evaluations, 0.12 mm; these
-# phases 2,036 evaluations, 0.18 mm (benchmarks/truth_accuracy.py; tests/test_truth.py checks a slew).
+# One day of Orbit A against DOP853 at rtol = atol = 1e-13 (benchmarks/truth_accuracy.py): one DOP853 call over
+# the day 5,198 evaluations and 0.090 mm; these phases 2,624 evaluations and 0.083 mm (tests/test_truth.py
+# checks a slew against such a reference).
 METHOD_BY_MODE = {SCIENCE: "DOP853", SLEW: "RK45", EARTH: "RK45", IMAGING: "RK45"}
-ATOL_BY_MODE = {SCIENCE: 1e-9, SLEW: (1e-9,) * 3 + (1e-11,) * 3, EARTH: (1e-9,) * 3 + (1e-11,) * 3,
-                IMAGING: (1e-9,) * 3 + (1e-11,) * 3}  # m, m/s
+_MOVING_SUN = (1e-9,) * 3 + (3e-12,) * 3  # m, m/s
+ATOL_BY_MODE = {SCIENCE: 1e-9, SLEW: _MOVING_SUN, EARTH: _MOVING_SUN, IMAGING: _MOVING_SUN}
 
 
 def _propagate(rhs, y0, et, phases, rtol: float) -> tuple[np.ndarray, int]:
