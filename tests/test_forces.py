@@ -194,3 +194,36 @@ def test_dish_single_bounce_vanishes_on_axis_and_is_bounded():
     oblique = forces.dish_single_bounce(c, n, a, spec, np.array([[0.5, 0.0, math.sqrt(0.75)]]), 0.4, focal)
     mag = np.linalg.norm(oblique)
     assert 0.0 < mag < 0.408 * math.pi * 1.05**2
+
+
+def test_evaluator_equals_the_function_call(problem_a):
+    """compiled.Evaluator (preallocated buffers) gives what calling the Function gives, one sample and a map; the
+    truth's batched and single-state plate accelerations agree (both go through it)."""
+    from slinav_opt import compiled
+
+    x, m = ca.SX.sym("x", 3), ca.SX.sym("m", 2, 2)
+    f = ca.Function("f", [x, m], [ca.sin(x) * ca.trace(m), ca.vec(m @ m.T)])
+    xv, mv = np.array([0.1, -0.4, 2.0]), np.array([[1.0, 2.0], [-3.0, 0.5]])
+    ev = compiled.Evaluator(f)
+    for got, want in zip(ev(xv, mv.ravel(order="F")), f(xv, mv)):
+        assert np.array_equal(got, np.asarray(want).ravel(order="F"))
+    fm = f.map(4)
+    xs, ms = np.random.default_rng(1).normal(size=(2, 3, 4)), np.random.default_rng(2).normal(size=(2, 16))
+    got = compiled.Evaluator(fm)(xs[0].ravel(order="F"), ms[0])
+    want = fm(xs[0], ms[0].reshape(2, 8, order="F"))
+    assert all(np.array_equal(g, np.asarray(w).ravel(order="F")) for g, w in zip(got, want))
+    with pytest.raises(ValueError, match="sparse"):
+        compiled.Evaluator(ca.Function("g", [ca.SX.sym("s", ca.Sparsity.diag(3))], [ca.SX(1)]))
+
+    mdl = models.truth_models(problem_a)
+    rng = np.random.default_rng(3)
+    r = 1500.0 * rng.normal(size=(5, 3))
+    sun = np.tile([1.2e11, 3e10, 1e10], (5, 1))
+    from scipy.spatial.transform import Rotation
+
+    dcm = Rotation.random(5, random_state=4).as_matrix()
+    batched = models.ng_accelerations_sc(mdl, r, sun, dcm)
+    for i in range(5):
+        one = models.ng_accelerations_sc(mdl, r[i:i + 1], sun[i:i + 1], dcm[i:i + 1])
+        for k in batched:
+            assert np.abs(one[k][0] - batched[k][i]).max() <= 1e-15 * max(1.0, np.abs(batched[k]).max())
