@@ -43,7 +43,7 @@ def main() -> int:
     fig["speedup_2_over_1"] = fig["wall_s_1_workers"] / fig["wall_s_2_workers"]
     print(f"speed-up from 1 to 2 workers: {fig['speedup_2_over_1']:.2f}x")
     print(f"Table 6 study (640 runs) at this rate on 2 workers: {640 * fig['per_run_s_2_workers'] / 60:.1f} min "
-          "(plus the two truth worlds, about 30 s each, in parallel)")
+          "(plus propagating the two truth worlds once, in parallel: truth_s of benchmarks/run.py)")
     if args.json:
         Path(args.json).write_text(json.dumps(fig, indent=2) + "\n")
     return 0
