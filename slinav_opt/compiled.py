@@ -76,10 +76,14 @@ class Evaluator:
     Calling a CasADi Function with numpy arguments converts every argument to a
     DM and every result back (~80 us for the truth's plate model, whose own
     arithmetic takes ~5 us); the truth calls it once per integration stage.
-    Inputs and outputs are dense; matrices are flattened column-major.
+    Inputs and outputs are dense; matrices are flattened column-major. The
+    buffers are shared state: a lock keeps threads of one process (a threaded
+    Dask worker) from evaluating over each other's arguments.
     """
 
     def __init__(self, fn: ca.Function):
+        import threading
+
         import numpy as np
 
         for i in range(fn.n_in()):
@@ -93,9 +97,11 @@ class Evaluator:
             self._buf.set_arg(i, memoryview(a))
         for j, r in enumerate(self._res):
             self._buf.set_res(j, memoryview(r))
+        self._lock = threading.Lock()
 
     def __call__(self, *values):
-        for a, v in zip(self._args, values, strict=True):
-            a[:] = v
-        self._eval()
-        return [r.copy() for r in self._res]
+        with self._lock:
+            for a, v in zip(self._args, values, strict=True):
+                a[:] = v
+            self._eval()
+            return [r.copy() for r in self._res]

@@ -9,6 +9,7 @@ gravity-field file named in the problem.
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -217,6 +218,7 @@ class _Batched:
         self._fn: ca.Function | None = None
         self._maps: dict[int, ca.Function] = {}
         self._evaluators: dict[int, compiled.Evaluator] = {}
+        self._lock = threading.Lock()
 
     @property
     def fn(self) -> ca.Function:
@@ -227,11 +229,12 @@ class _Batched:
     def evaluator(self, m: int) -> compiled.Evaluator:
         """map(m) on preallocated buffers (see compiled.Evaluator): for m samples of (k,) inputs, pass (m, k)
         arrays flattened row by row; each output comes back as (m * size,), row by row."""
-        ev = self._evaluators.pop(m, None) or compiled.Evaluator(self.fn if m == 1 else self.map(m))
-        self._evaluators[m] = ev  # most recent last: a few buffers of up to ~30 MB each are kept
-        while len(self._evaluators) > 3:
-            self._evaluators.pop(next(iter(self._evaluators)))
-        return ev
+        with self._lock:
+            ev = self._evaluators.pop(m, None) or compiled.Evaluator(self.fn if m == 1 else self.map(m))
+            self._evaluators[m] = ev  # most recent last: a few buffers of up to ~30 MB each are kept
+            while len(self._evaluators) > 3:
+                self._evaluators.pop(next(iter(self._evaluators)))
+            return ev
 
     def map(self, m: int) -> ca.Function:
         f = self._maps.get(m)

@@ -227,3 +227,25 @@ def test_evaluator_equals_the_function_call(problem_a):
         one = models.ng_accelerations_sc(mdl, r[i:i + 1], sun[i:i + 1], dcm[i:i + 1])
         for k in batched:
             assert np.abs(one[k][0] - batched[k][i]).max() <= 1e-15 * max(1.0, np.abs(batched[k]).max())
+
+
+def test_evaluator_is_safe_across_threads():
+    """Threads sharing one Evaluator (a threaded Dask worker) each get their own answer."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from slinav_opt import compiled
+
+    x = ca.SX.sym("x", 200)
+    ev = compiled.Evaluator(ca.Function("f", [x], [ca.cumsum(ca.sin(x))]))
+    inputs = [np.full(200, 0.01 * k) for k in range(64)]
+    import sys
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)  # switch threads as often as the interpreter allows: races show at once
+    try:
+        with ThreadPoolExecutor(4) as pool:
+            got = list(pool.map(lambda v: ev(v)[0], inputs * 20))
+    finally:
+        sys.setswitchinterval(interval)
+    for v, g in zip(inputs * 20, got):
+        assert np.array_equal(g, np.cumsum(np.sin(v)))
