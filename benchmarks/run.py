@@ -47,10 +47,13 @@ def stretched(problem, days: float):
     return problem.model_copy(update={"arc": problem.arc.model_copy(update={"end_utc": end})})
 
 
-def main_job_cold() -> float:
-    """The README's main job end to end, from an empty truth and compiled-code cache."""
+def main_job_cold(first_run: bool = False) -> float:
+    """The README's main job end to end, from an empty truth and compiled-code cache; first_run: numba's on-disk
+    cache of compiled kernels empty too (the first run after an install: the filter chain's kernels compile)."""
     with tempfile.TemporaryDirectory() as tmp:
         env = {**os.environ, "SLINAV_CACHE": str(Path(tmp) / "cache")}
+        if first_run:
+            env["NUMBA_CACHE_DIR"] = str(Path(tmp) / "numba")
         t = T()
         subprocess.run([sys.executable, "-m", "slinav_opt.cli", "run", str(ROOT / "configs" / "orbit_a_batch.yaml"),
                         "--out", str(Path(tmp) / "out")], check=True, env=env, cwd=ROOT,
@@ -190,6 +193,9 @@ def main() -> int:
     if not args.quick:
         fig["main_job_s"] = main_job_cold()
         print(f"main job (cold caches, subprocess): {fig['main_job_s']:.1f} s", flush=True)
+        fig["main_job_first_run_s"] = main_job_cold(first_run=True)
+        print(f"main job, first run after install (numba's kernel cache empty too): {fig['main_job_first_run_s']:.1f} s",
+              flush=True)
     main, sc, op, b = solve_arc(problem, run, "Orbit A 4 d")
     fig.update(main)
     t_ls, sol, x_ls = scipy_least_squares(op, np.zeros(8))
