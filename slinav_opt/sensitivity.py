@@ -469,8 +469,33 @@ def tuning(out, study, specs, records, cells) -> dict:
     return files
 
 
+def cell_run_files(out, study) -> dict:
+    """run_<value>.yaml for each value of the study's named-overlay axes: the base run file with that overlay
+    (paths relative to the output folder), so a setting a study found good is one file to run."""
+    import os
+
+    from .config import PATH_KEYS, _absolute_paths, merge, read_mapping, to_yaml
+
+    folder = Path(study.source_dir)
+    base_path = (folder / study.base).resolve()
+    base = _absolute_paths(read_mapping(base_path), base_path.parent)
+    files = {}
+    for axis, spec in study.axes.items():
+        if not isinstance(spec, dict) or is_scale_axis(spec):
+            continue
+        for value, layer in spec.items():
+            data = merge(base, _absolute_paths(layer, folder))
+            for k in PATH_KEYS:
+                if isinstance(data.get(k), str):
+                    data[k] = os.path.relpath(data[k], Path(out).resolve())
+            files[f"run_{value}.yaml"] = (f"# The run file of the cells with {axis} = {value}, written by the study "
+                                          "(the study file's base with that overlay).\n" + to_yaml(data))
+    return files
+
+
 def consistency(out, study, specs, records, cells) -> dict:
-    """consistency.md: per cell, NEES mean against its band, the 3-sigma fraction, and pass / fail."""
+    """consistency.md: per cell, NEES mean against its band, the 3-sigma fraction, and pass / fail; and the run
+    file of every named cell (cell_run_files)."""
     cols = label_columns(study)
     lines = ["# Consistency of the cells", "",
              f"NEES mean inside its 95 % band (see slinav_opt/sensitivity.py), at least {IN3_MIN:.0%} of the errors "
@@ -492,5 +517,8 @@ def consistency(out, study, specs, records, cells) -> dict:
         rows.append({**{k: c[k] for k in cols}, "rms_m": m["rms_m"], "nees_mean": m["nees"], "nees_low": band[0],
                      "nees_high": band[1], "within_3sigma_fraction": m["in3"], "nis_dsn": m["nis_dsn"], "consistent": ok})
     lines += ["", f"{n_ok} of {len(cells)} cells consistent.", ""]
+    runs = cell_run_files(out, study)
+    if runs:
+        lines += ["Run files of the named cells: " + ", ".join(f"`{f}`" for f in runs), ""]
     lines += reading_notes(study)
-    return {"consistency.md": "\n".join(lines), "consistency.csv": rows}
+    return {"consistency.md": "\n".join(lines), "consistency.csv": rows, **runs}

@@ -113,12 +113,16 @@ def test_gravity_rows_errors_against_the_truth_world(problem_a):
     assert gm["mean_error"] == pytest.approx(filt.gm_m3ps2 * (1 - 0.0015) - problem_a.bennu.gm_m3ps2, abs=1e-12)
 
 
-def test_tuning_takes_the_smallest_rms_level_consistent_in_every_cell():
-    from slinav_opt import sensitivity
+def test_tuning_takes_the_smallest_rms_level_consistent_in_every_cell(tmp_path):
+    from pathlib import Path
 
-    axes = {"orbit": {"A": {}}, "dsn": ["full", "reduced"], "estimator": ["batch", "ckf"],
+    from slinav_opt import config, sensitivity
+
+    root = Path(__file__).resolve().parents[1]
+    axes = {"orbit": {"A": {"process_noise_sigma_mps2": 2e-9}}, "dsn": ["full", "reduced"], "estimator": ["batch", "ckf"],
             "process_noise_sigma_mps2": {"scale": [1.0, 3.16, 10.0]}}
-    study = SimpleNamespace(axes=axes, pairs={}, variants={}, profiles=10, notes="")
+    study = SimpleNamespace(axes=axes, pairs={}, variants={}, profiles=10, notes="", base="orbit_a_batch.yaml",
+                            source_dir=str(root / "configs"))
     nees = {"x1": {"batch": 3.0, "ckf": 6.0}, "x3.16": {"batch": 2.5, "ckf": 3.5}, "x10": {"batch": 2.0, "ckf": 2.5}}
     rms = {"x1": 1.0, "x3.16": 1.2, "x10": 1.5}
     cells = [{"orbit": "A", "dsn": d, "estimator": e, "process_noise_sigma_mps2": k, "rms_r_m": rms[k], "rms_t_m": 0.0,
@@ -129,8 +133,13 @@ def test_tuning_takes_the_smallest_rms_level_consistent_in_every_cell():
     chosen = [r for r in rows if r["chosen"]]
     assert len(chosen) == 1 and chosen[0]["process_noise_sigma_mps2"] == "x3.16"  # x1 fails the CKF, x10 costs RMS
     assert [r["consistent_cells"] for r in rows] == [2, 4, 4]
-    report = sensitivity.consistency(None, study, [], {}, cells)
+    out = tmp_path / "deep" / "out"
+    out.mkdir(parents=True)
+    report = sensitivity.consistency(out, study, [], {}, cells)
     assert sum(r["consistent"] for r in report["consistency.csv"]) == 10
+    (out / "run_A.yaml").write_text(report["run_A.yaml"])  # the named cell's run file, paths relative to out
+    run, problem = config.load_run(out / "run_A.yaml")
+    assert run.process_noise_sigma_mps2 == 2e-9 and problem.name == "orex_orbit_a"
 
 
 def test_tuning_over_two_knobs_honours_the_filter_nis_and_breaks_ties_toward_nominal():
