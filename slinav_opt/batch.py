@@ -37,7 +37,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from . import chain, interrupt, odproblem
+from . import chain, interrupt, kernels, odproblem
 from .estimate import Estimate, param_report, postfit_residuals
 
 
@@ -96,6 +96,7 @@ def estimate(prob: odproblem.ODProblem, settings, progress=None, edit_sigma: flo
     With settings.refresh_inputs = n, the position-dependent known inputs are
     re-evaluated along each solution and the arc solved again, n times.
     """
+    kernels.await_background()
     solve = _solve_gn if settings.solver == "gauss-newton" else _solve
     saved = [(b.active, b.sigma_scale, b.sigma) for b in prob.blocks], prob.sigma_w
     try:  # edits, robust and estimated weights belong to this solve: the problem is left as it came (a CKF may follow)

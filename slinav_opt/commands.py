@@ -227,12 +227,21 @@ def _timed_prepare(run, problem, timings, checked):
     return sc, prob
 
 
+def _warm_filter_kernels() -> None:
+    """Input checked, work ahead: the filter's compiled kernels start compiling on the other core if this is the
+    first run after an install (kernels.py)."""
+    from . import kernels
+
+    kernels.compile_in_background()
+
+
 def _cmd_run(args) -> int:
     from .runner import solve, summarize
 
     t0 = time.perf_counter()
     run, problem = _load_problem_and_run(args, None, args.config)
     checked = _prechecked(problem, run)
+    _warm_filter_kernels()
     stages = {}
     with report.OutputFolder(args.out) as out:
         sc, prob = _timed_prepare(run, problem, stages, checked)
@@ -277,6 +286,7 @@ def _cmd_compare(args) -> int:
     t0 = time.perf_counter()
     run, problem = _load_problem_and_run(args, None, args.config)
     checked = _prechecked(problem, run)
+    _warm_filter_kernels()
     with report.OutputFolder(args.out) as out:
         sc, prob = _timed_prepare(run, problem, {}, checked)
         results, rows = {}, []

@@ -15,13 +15,14 @@ import time
 
 import numpy as np
 
-from . import chain, interrupt, odproblem
+from . import chain, interrupt, kernels, odproblem
 from .estimate import Estimate, param_report, postfit_residuals
 
 
 def estimate(prob: odproblem.ODProblem, smoother: bool = True, edit_sigma=None, extended: bool = False,
              max_passes: int = 4, progress=None) -> Estimate:
     t0 = time.perf_counter()
+    kernels.await_background()
     n_int = prob.n_intervals
     x_lin, w_lin, p_lin = prob.x_ref.copy(), np.zeros((n_int, 3)), prob.p_prior.copy()
     timings = {"linearize_s": 0.0, "filter_s": 0.0, "smoother_s": 0.0}

@@ -136,3 +136,33 @@ def test_a_diverged_reference_is_a_failed_estimate_not_an_exception():
     assert not est.converged and "not finite" in est.message
     status, reason = check(est, SimpleNamespace(postfit_max_rms_sigma=3.0))
     assert status == "failed" and "did not converge" in reason
+
+
+def test_background_kernel_compile_serves_the_filter(tmp_path):
+    """First run after an install: the kernels compile in a background process (kernels.warm, through chain.run()),
+    and the filter then loads them from numba's cache instead of compiling: the warm-up's argument types are the
+    real ones. In a subprocess with an empty numba cache."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    code = (
+        "import sys; sys.path.insert(0, %r)\n"
+        "from slinav_opt import chain, kalman, kernels\n"
+        "from test_estimators_linear import linear_problem\n"
+        "assert not kernels.kernels_cached()\n"
+        "kernels.compile_in_background()\n"
+        "assert kernels._WARMER\n"
+        "prob, _ = linear_problem(seed=3)\n"
+        "kalman.estimate(prob, smoother=True)\n"
+        "import json\n"
+        "print(json.dumps([kernels.kernels_cached()] + [sum(f.stats.cache_hits.values()) + 100 * sum(f.stats.cache_misses"
+        ".values()) for f in (chain._forward, chain._backward)]))\n" % str(here))
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    cached, forward, backward = json.loads(out.stdout.strip().splitlines()[-1])
+    assert cached and forward == 1 and backward == 1  # each loaded once from the cache, never compiled here
