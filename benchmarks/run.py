@@ -34,6 +34,13 @@ from slinav_opt.config import load_run  # noqa: E402
 T = time.perf_counter
 
 
+def write_figures(path, fig: dict) -> None:
+    """The figures as JSON (every benchmark's --json FILE)."""
+    if path:
+        Path(path).write_text(json.dumps(fig, indent=2) + "\n")
+        print(f"wrote {path}")
+
+
 def rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
@@ -185,9 +192,7 @@ def main() -> int:
             return 2
         fig, *_ = solve_arc(stretched(problem, args.arc_days), run, f"Orbit A {args.arc_days:g} d", with_ipopt=False)
         fig["arc_days"] = args.arc_days
-        if args.json:
-            Path(args.json).write_text(json.dumps(fig, indent=2) + "\n")
-            print(f"wrote {args.json}")
+        write_figures(args.json, fig)
         return 0
     fig = {}
     if not args.quick:
@@ -223,9 +228,7 @@ def main() -> int:
     print("batch time per interval relative to 1 day: " + ", ".join(f"{d} d {per[d] / per[1]:.2f}" for d in sorted(per)))
     print(f"batch (default) / IPOPT + MUMPS = {fig['batch_vs_ipopt_ratio']:.2f}; batch / scipy least_squares = "
           f"{fig['batch_vs_scipy_ratio']:.2f}; node positions differ by {fig['solver_max_position_diff_m']:.2e} m")
-    if args.json:
-        Path(args.json).write_text(json.dumps(fig, indent=2) + "\n")
-        print(f"wrote {args.json}")
+    write_figures(args.json, fig)
     return 0
 
 

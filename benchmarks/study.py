@@ -11,7 +11,6 @@ the truth world already cached, and reports seconds per run and the ratio.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import tempfile
 import time
@@ -20,6 +19,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from run import write_figures  # noqa: E402  (benchmarks/run.py, beside this file)
 from slinav_opt import study  # noqa: E402
 
 
@@ -44,8 +44,7 @@ def main() -> int:
     print(f"speed-up from 1 to 2 workers: {fig['speedup_2_over_1']:.2f}x")
     print(f"Table 6 study (640 runs) at this rate on 2 workers: {640 * fig['per_run_s_2_workers'] / 60:.1f} min "
           "(plus propagating the two truth worlds once, in parallel: truth_s of benchmarks/run.py)")
-    if args.json:
-        Path(args.json).write_text(json.dumps(fig, indent=2) + "\n")
+    write_figures(args.json, fig)
     return 0
 
 

@@ -13,7 +13,6 @@ difference from the reference on the 60 s record grid.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -25,6 +24,7 @@ from scipy.integrate import solve_ivp
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from run import write_figures  # noqa: E402  (benchmarks/run.py, beside this file)
 from slinav_opt import ephemeris, truth  # noqa: E402
 from slinav_opt.attitude import AttitudeSchedule  # noqa: E402
 from slinav_opt.config import load_run  # noqa: E402
@@ -76,9 +76,7 @@ def main() -> int:
         err = np.linalg.norm(out[name].pop("states")[:, :3] - ref[:, :3], axis=1)
         out[name]["max_position_error_mm"] = float(err.max() * 1e3)
         print(f"{name}: max |r - reference| {err.max() * 1e3:.3f} mm over {args.days:g} d")
-    if args.json:
-        Path(args.json).write_text(json.dumps(out, indent=2) + "\n")
-        print(f"wrote {args.json}")
+    write_figures(args.json, out)
     return 0
 
 
