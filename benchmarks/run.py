@@ -28,7 +28,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from slinav_opt import batch, ephemeris, kalman, odproblem, scenario, truth  # noqa: E402
+from slinav_opt import batch, kalman, odproblem, scenario, truth  # noqa: E402
 from slinav_opt.config import load_run  # noqa: E402
 
 T = time.perf_counter
