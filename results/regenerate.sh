@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates every reference output in results/ (about 5 minutes on 2 cores).
+# Regenerates every single-run reference output in results/ (under a minute on 2 cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 slinav-opt env problems/orex_orbit_a.yaml --out results/env_orbit_a
