@@ -337,17 +337,18 @@ def body_radiation_sources(r_eme_m, sun_unit_eme, facet_centres_eme, facet_norma
     instantaneous radiative equilibrium of the dayside (absorbed = emitted, so
     the emissivity cancels from the emitted flux). Each source is lumped into
     its flux-weighted mean direction, which over the ~20 deg the body spans at
-    1 km changes the pressure by well under 1 %. Returns [(e_albedo (N,),
-    d_albedo (N, 3)), (e_ir, d_ir)]; compiled (numba) over samples x facets.
+    1 km changes the pressure by well under 1 %. Both sources weight the same
+    lit dayside geometry, so they share that direction. Returns (e_albedo (N,),
+    e_ir (N,), d (N, 3)); compiled (numba) over samples x facets.
     """
     r = np.ascontiguousarray(np.atleast_2d(r_eme_m), dtype=float)  # (N, 3)
     sun = np.ascontiguousarray(np.broadcast_to(np.atleast_2d(sun_unit_eme), r.shape), dtype=float)
     flux = np.ascontiguousarray(np.broadcast_to(np.reshape(solar_flux_wpm2, (-1,)), (len(r),)), dtype=float)
-    e, d = np.empty((len(r), 2)), np.empty((len(r), 2, 3))
+    e, d = np.empty((len(r), 2)), np.empty((len(r), 3))
     _body_light(r, sun, np.ascontiguousarray(facet_centres_eme, dtype=float),
                 np.ascontiguousarray(facet_normals_eme, dtype=float), np.ascontiguousarray(facet_areas_m2, dtype=float),
                 flux, float(albedo), e, d)
-    return [(e[:, 0], d[:, 0]), (e[:, 1], d[:, 1])]
+    return e[:, 0], e[:, 1], d
 
 
 @njit(cache=True)
@@ -372,6 +373,6 @@ def _body_light(r, sun, centres, normals, areas, flux, albedo, e, d):
             dy -= g * py
             dz -= g * pz
         norm = max(math.sqrt(dx * dx + dy * dy + dz * dz), 1e-300)
-        for j, share in enumerate((albedo, 1.0 - albedo)):  # the same geometry: the two sources differ in flux only
-            e[i, j] = share * flux[i] * geom_sum
-            d[i, j, 0], d[i, j, 1], d[i, j, 2] = dx / norm, dy / norm, dz / norm
+        e[i, 0] = albedo * flux[i] * geom_sum
+        e[i, 1] = (1.0 - albedo) * flux[i] * geom_sum
+        d[i, 0], d[i, 1], d[i, 2] = dx / norm, dy / norm, dz / norm

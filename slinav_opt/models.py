@@ -276,9 +276,9 @@ def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, c
         if models.albedo_enabled:
             flux = SOLAR_FLUX_1AU_WPM2 * (AU_M / np.linalg.norm(sun, axis=1)) ** 2
             u_sun = sun / np.linalg.norm(sun, axis=1, keepdims=True)
-            (e_alb, d_alb), (e_ir, _) = _body_sources(r, u_sun, facets, flux, models.albedo, body_light_stride)
-            e_alb, e_ir = e_alb / SPEED_OF_LIGHT_MPS, e_ir / SPEED_OF_LIGHT_MPS  # one direction: the same lit dayside
-            d_body = np.einsum("nij,nj->ni", dcm, d_alb)
+            e_alb, e_ir, d_eme = _body_sources(r, u_sun, facets, flux, models.albedo, body_light_stride)
+            e_alb, e_ir = e_alb / SPEED_OF_LIGHT_MPS, e_ir / SPEED_OF_LIGHT_MPS
+            d_body = np.einsum("nij,nj->ni", dcm, d_eme)
         parts = ng_fn.evaluator(m)(s_sc.ravel(), p, lit.ravel(), np.full(m, models.thermal_recoil_fraction),
                                    d_body.ravel(), e_alb, e_ir)
         for key, a in zip(("srp", "thermal", "albedo", "infrared"), parts):
@@ -304,11 +304,7 @@ def _body_sources(r, u_sun, facets, flux, albedo, stride):
     if stride <= 1 or len(r) <= 2 * stride:
         return forces.body_radiation_sources(r, u_sun, *facets, flux, albedo)
     idx = np.unique(np.r_[np.arange(0, len(r), stride), len(r) - 1])
-    coarse = forces.body_radiation_sources(r[idx], u_sun[idx], *facets, flux[idx], albedo)
+    e_alb, e_ir, d = forces.body_radiation_sources(r[idx], u_sun[idx], *facets, flux[idx], albedo)
     x = np.arange(len(r))
-    out = []
-    for e, d in coarse:
-        ei = np.interp(x, idx, e)
-        di = np.stack([np.interp(x, idx, d[:, j]) for j in range(3)], axis=1)
-        out.append((ei, di / np.linalg.norm(di, axis=1, keepdims=True)))
-    return out
+    di = np.stack([np.interp(x, idx, d[:, j]) for j in range(3)], axis=1)
+    return np.interp(x, idx, e_alb), np.interp(x, idx, e_ir), di / np.linalg.norm(di, axis=1, keepdims=True)

@@ -178,7 +178,7 @@ def test_sphere_facets_area_and_albedo_scale():
     sun = np.array([[0.0, 1.0, 0.0]])
     for phase in (math.pi / 2, math.pi / 3):
         r = 100 * 245.0 * np.array([[math.sin(phase), math.cos(phase), 0.0]])
-        (e_alb, d), (e_ir, _) = forces.body_radiation_sources(r, sun, c, n, a, 1361.0, 0.02)
+        e_alb, e_ir, d = forces.body_radiation_sources(r, sun, c, n, a, 1361.0, 0.02)
         lambert = 0.02 * 1361.0 * 0.01**2 * 2 / (3 * math.pi) * (math.sin(phase) + (math.pi - phase) * math.cos(phase))
         assert abs(e_alb[0] - lambert) / lambert < 0.01
         assert abs(e_ir[0] / e_alb[0] - 0.98 / 0.02) < 1e-9
