@@ -161,6 +161,16 @@ def plate_functions(plates: forces.PlateModel):
     for light from Bennu. Evaluating the generic model through CasADi keeps one
     implementation while running a few hundred plates in microseconds.
     """
+    return _plate_entry(plates)[1:4]
+
+
+def ng_function(plates: forces.PlateModel) -> "_Batched":
+    """srp, thermal, albedo and infrared plate accelerations in one call (what the truth evaluates per state)."""
+    return _plate_entry(plates)[4]
+
+
+def _plate_entry(plates: forces.PlateModel) -> tuple:
+    """(plates, srp, thermal, body, ng) of a plate model, built on first request."""
     key = _plate_key(plates)
     if key not in _PLATE_FUNCTIONS:
         k = len(plates.areas_m2)
@@ -176,13 +186,7 @@ def plate_functions(plates: forces.PlateModel):
                          ["s_sc", "p_npm2", "lit", "recoil_fraction", "d_body_sc", "p_albedo", "p_ir"],
                          ["srp", "thermal", "albedo", "infrared"])
         _PLATE_FUNCTIONS[key] = (plates, *(_Batched(f) for f in (srp, thermal, body, ng)))
-    return _PLATE_FUNCTIONS[key][1:4]
-
-
-def ng_function(plates: forces.PlateModel) -> "_Batched":
-    """srp, thermal, albedo and infrared plate accelerations in one call (what the truth evaluates per state)."""
-    plate_functions(plates)
-    return _PLATE_FUNCTIONS[_plate_key(plates)][4]
+    return _PLATE_FUNCTIONS[key]
 
 
 _KEYS: dict[int, tuple] = {}
