@@ -257,21 +257,25 @@ class ArcEphemeris:
     jupiter: Sampled | None = None  # Jupiter's system barycentre about the solar-system barycentre
 
     def sun_from_bennu(self, et_s):
-        return self._relative("sun").pos(et_s)
+        return self._sun_about_bennu.pos(et_s)
 
     def earth_from_bennu(self, et_s):
-        return self._relative("earth").pos(et_s)
+        return self._earth_about_bennu.pos(et_s)
 
-    def _relative(self, name: str) -> Sampled:
+    @cached_property
+    def _sun_about_bennu(self) -> Sampled:
+        return self._about_bennu(self.sun, "Sun")
+
+    @cached_property
+    def _earth_about_bennu(self) -> Sampled:
+        return self._about_bennu(self.earth, "Earth")
+
+    def _about_bennu(self, body: Sampled, name: str) -> Sampled:
         """The body about Bennu as one sampled track: Hermite interpolation is linear in its samples, so this is
         the difference of the two interpolants (to rounding) at half the cost per call (the truth calls it per step)."""
-        key = f"_rel_{name}"
-        if key not in self.__dict__:
-            body = {"sun": self.sun, "earth": self.earth}[name]
-            if not np.array_equal(body.et_s, self.bennu.et_s):
-                raise EphemerisError(f"{name} and Bennu are sampled on different grids")
-            self.__dict__[key] = Sampled(body.et_s, body.pos_m - self.bennu.pos_m, body.vel_mps - self.bennu.vel_mps)
-        return self.__dict__[key]
+        if not np.array_equal(body.et_s, self.bennu.et_s):
+            raise EphemerisError(f"{name} and Bennu are sampled on different grids")
+        return Sampled(body.et_s, body.pos_m - self.bennu.pos_m, body.vel_mps - self.bennu.vel_mps)
 
     @property
     def t_ref(self) -> float:
