@@ -415,16 +415,16 @@ def tuning(out, study, specs, records, cells) -> dict:
     """tuning.md, candidates.csv, and the recommended settings as run files and a study file of the Table 6 cells."""
     import os
 
-    from .config import merge, read_mapping, to_yaml
+    from .config import to_yaml
 
     knobs = _knobs(study)
     group_cols, rows = tuning_choice(study, cells)
     chosen = [r for r in rows if r["chosen"]]
-    folder = Path(study.source_dir)
-    base_path = (folder / study.base).resolve()
+    base_path = (Path(study.source_dir) / study.base).resolve()
     rel = (lambda p: os.path.relpath(p, Path(out).resolve()))
     overlays, files = {}, {"candidates.csv": rows}
-    base = read_mapping(base_path)
+    if len(knobs) == 2:
+        files["tuning.png"] = tuning_figure(rows, group_cols, knobs)
     named = ", ".join(f"`{k}`" for k in knobs)
     lines = ["# Tuning from consistency", "",
              f"Knobs: {named} (factors on each cell's own value). A candidate is accepted for a group when every",
@@ -432,9 +432,11 @@ def tuning(out, study, specs, records, cells) -> dict:
              f"{IN3_MIN:.0%} of its errors inside 3 sigma and, for the CKF, a mean squared whitened DSN innovation (NIS",
              f"per row, from the data alone) inside [{NIS_DSN_BAND[0]:g}, {NIS_DSN_BAND[1]:g}]; among accepted "
              "candidates the smallest mean RMS |RTN| wins.",
-             "All candidates share the same profiles (common random numbers).", "",
-             "| " + " | ".join(group_cols + knobs) + " | consistent cells | mean RMS [m] | CKF DSN NIS | chosen |",
-             "|" + "---|" * (len(group_cols) + len(knobs) + 4)]
+             "All candidates share the same profiles (common random numbers).", ""]
+    if "tuning.png" in files:
+        lines += ["![tuning](tuning.png)", ""]
+    lines += ["| " + " | ".join(group_cols + knobs) + " | consistent cells | mean RMS [m] | CKF DSN NIS | chosen |",
+              "|" + "---|" * (len(group_cols) + len(knobs) + 4)]
     for r in rows:
         lines.append("| " + " | ".join(str(r[c]) if r[c] != "" else "none" for c in group_cols + knobs)
                      + f" | {r['consistent_cells']}/{r['cells']} | {r['mean_rms_m']:.2f} | {r['mean_nis_dsn_ckf']:.3f} | "
@@ -452,16 +454,13 @@ def tuning(out, study, specs, records, cells) -> dict:
                    "weights": run.weights.model_dump(mode="json")}
         overlays[label] = overlay
         how = ", ".join(f"{k} {r[k]}" for k in knobs)
-        files[f"run_{label}.yaml"] = (f"# Recommended by the tuning study ({how}), written by the tool.\n"
-                                      + to_yaml(merge(base, {**overlay, "problem": rel(run.problem_path().resolve())})))
+        files[f"run_{label}.yaml"] = _run_file(out, study, {**overlay, "problem": str(run.problem_path().resolve())},
+                                               f"# Recommended by the tuning study ({how}), written by the tool.")
     recommended = {"base": rel(base_path), "profiles": study.profiles, "report": "consistency",
                    "axes": {"cell": overlays, "dsn": ["full", "reduced"], "estimator": ["batch", "ckf"]}}
     files["recommended.yaml"] = ("# The Table 6 cells with the recommended settings, written by the tuning study:\n"
                                  "#   slinav-opt study THIS_FILE --out results/tuning\n"
                                  + to_yaml(recommended))
-    if len(knobs) == 2:
-        files["tuning.png"] = tuning_figure(rows, group_cols, knobs)
-        lines[8:8] = ["![tuning](tuning.png)", ""]
     lines += ["", "Recommended settings: `recommended.yaml` (a study of the Table 6 cells with them) and one run file",
               "per group (`run_*.yaml`).", ""]
     lines += reading_notes(study)
@@ -469,28 +468,29 @@ def tuning(out, study, specs, records, cells) -> dict:
     return files
 
 
-def cell_run_files(out, study) -> dict:
-    """run_<value>.yaml for each value of the study's named-overlay axes: the base run file with that overlay
-    (paths relative to the output folder), so a setting a study found good is one file to run."""
+def _run_file(out, study, layer: dict, header: str) -> str:
+    """A run file written into `out`: the study's base with `layer` (paths absolute, or relative to the study
+    file) on top, every path made relative to `out`."""
     import os
 
     from .config import PATH_KEYS, _absolute_paths, merge, read_mapping, to_yaml
 
     folder = Path(study.source_dir)
     base_path = (folder / study.base).resolve()
-    base = _absolute_paths(read_mapping(base_path), base_path.parent)
-    files = {}
-    for axis, spec in study.axes.items():
-        if not isinstance(spec, dict) or is_scale_axis(spec):
-            continue
-        for value, layer in spec.items():
-            data = merge(base, _absolute_paths(layer, folder))
-            for k in PATH_KEYS:
-                if isinstance(data.get(k), str):
-                    data[k] = os.path.relpath(data[k], Path(out).resolve())
-            files[f"run_{value}.yaml"] = (f"# The run file of the cells with {axis} = {value}, written by the study "
-                                          "(the study file's base with that overlay).\n" + to_yaml(data))
-    return files
+    data = merge(_absolute_paths(read_mapping(base_path), base_path.parent), _absolute_paths(layer, folder))
+    for k in PATH_KEYS:
+        if isinstance(data.get(k), str):
+            data[k] = os.path.relpath(data[k], Path(out).resolve())
+    return header + "\n" + to_yaml(data)
+
+
+def cell_run_files(out, study) -> dict:
+    """run_<value>.yaml for each value of the study's named-overlay axes: the base run file with that overlay
+    (paths relative to the output folder), so a setting a study found good is one file to run."""
+    return {f"run_{value}.yaml": _run_file(out, study, layer, f"# The run file of the cells with {axis} = {value}, "
+                                           "written by the study (the study file's base with that overlay).")
+            for axis, spec in study.axes.items() if isinstance(spec, dict) and not is_scale_axis(spec)
+            for value, layer in spec.items()}
 
 
 def consistency(out, study, specs, records, cells) -> dict:
