@@ -13,9 +13,10 @@ Considered parameters enter through sensitivities: the smoothed mean is
 linear in the data, so rerunning the stored gains on each consider
 parameter's partials gives d(estimate)/d(p_consider).
 
-The recursions are compiled (numba, cached on disk): the chain is thousands
-of 11-state steps whose cost in interpreted Python is call overhead, not
-arithmetic.
+The recursions are compiled (numba, cached on disk) as explicit loops over
+the transition's block structure F = [[A B C], [0 0 0], [0 0 I]]: the chain
+is thousands of 11-state steps, and dense 11 x 11 products through BLAS
+spend more time in calls and zeros than in arithmetic.
 """
 
 from __future__ import annotations
@@ -100,8 +101,8 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
     w_next[: N] = -lin.w[:N]
     A, B, C = np.ascontiguousarray(lin.A), np.ascontiguousarray(lin.B), _c_est(lin, est)
     defect = np.ascontiguousarray(lin.defect)
-    mf, Pf, mp, Pp, nis, z, keep, K_rows = _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q,
-                                                    editing.chain_threshold(edit_sigma))
+    mf, Pf, mp, Pp, nis, z, keep, K_rows, FP = _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q,
+                                                        editing.chain_threshold(edit_sigma))
     used, edited = int(keep.sum()), int(len(keep) - keep.sum())
     nis_dof = np.diff(np.concatenate([[0], np.cumsum(keep)])[bounds])
     row_keep, prefit_z = [], []
@@ -116,7 +117,7 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
         res = ChainResult(mf, Pf, mf, Pf, nis, nis_dof, used, edited, row_keep, prefit_z)
         return _with_consider(res, lin, consider, C, H, keep, K_rows, bounds, hp_all, None, n) if consider else res
     t_smooth = time.perf_counter()
-    ms, Ps, G = _backward(A, B, C, mf, Pf, mp, Pp)
+    ms, Ps, G = _backward(A, B, C, mf, Pf, mp, Pp, FP)
     res = ChainResult(ms, Ps, mf, Pf, nis, nis_dof, used, edited, row_keep, prefit_z, smoother_s=time.perf_counter() - t_smooth)
     return _with_consider(res, lin, consider, C, H, keep, K_rows, bounds, hp_all, G, n) if consider else res
 
@@ -135,83 +136,262 @@ def _transition(A, B, C, k, n):
 
 
 @njit(cache=True)
+def _cholesky(S, L, d):
+    """L[:d, :d] <- the lower Cholesky factor of the SPD block S[:d, :d]."""
+    for j in range(d):
+        s = S[j, j]
+        for t in range(j):
+            s -= L[j, t] * L[j, t]
+        if not s > 0.0:
+            raise ValueError("chain: a covariance that should be positive definite is not")
+        L[j, j] = np.sqrt(s)
+        for i in range(j + 1, d):
+            s = S[i, j]
+            for t in range(j):
+                s -= L[i, t] * L[j, t]
+            L[i, j] = s / L[j, j]
+
+
+@njit(cache=True)
+def _cho_solve(L, X, d, ncol):
+    """X[:d, :ncol] <- (L L^T)^-1 X[:d, :ncol] in place, a row at a time (the inner loops run along the rows)."""
+    for i in range(d):
+        for t in range(i):
+            f = L[i, t]
+            for c in range(ncol):
+                X[i, c] -= f * X[t, c]
+        f = 1.0 / L[i, i]
+        for c in range(ncol):
+            X[i, c] *= f
+    for i in range(d - 1, -1, -1):
+        for t in range(i + 1, d):
+            f = L[t, i]
+            for c in range(ncol):
+                X[i, c] -= f * X[t, c]
+        f = 1.0 / L[i, i]
+        for c in range(ncol):
+            X[i, c] *= f
+
+
+@njit(cache=True)
 def _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q, edit_sigma):
+    """Kalman filter along the chain, Joseph-form updates. The transition's structure F = [[A B C], [0 0 0],
+    [0 0 I]] (w fresh each interval, p constant) replaces dense products. Also returns FP[k], the first six rows of
+    F_k Pf[k] (the smoother's gain needs them)."""
     N = A.shape[0]
     n = m0.shape[0]
+    ne = n - 9
     R = H.shape[0]
+    dmax = 1
+    for k in range(N + 1):
+        dmax = max(dmax, bounds[k + 1] - bounds[k])
     mf = np.empty((N + 1, n)); Pf = np.empty((N + 1, n, n))
     mp = np.empty((N + 1, n)); Pp = np.empty((N + 1, n, n))
+    FP = np.empty((max(N, 1), 6, n))
     nis = np.full(N + 1, np.nan)
     z_all = np.full(R, np.nan)
     keep = np.zeros(R, dtype=np.bool_)
     K_rows = np.zeros((R, n))
     m = m0.copy()
     P = P0.copy()
-    eye = np.eye(n)
+    HP = np.empty((dmax, n)); S = np.empty((dmax, dmax)); nu = np.empty(dmax); Lc = np.zeros((dmax, dmax))
+    Hs = np.empty((dmax, n)); KT = np.empty((dmax, n)); HPs = np.empty((dmax, n)); Ss = np.empty((dmax, dmax))
+    nus = np.empty(dmax); Rk = np.empty(dmax); idx = np.empty(dmax, dtype=np.int64)
+    T = np.empty((n, n)); U = np.empty((n, dmax)); Y = np.empty((6, n)); m_new = np.empty(6)
     for k in range(N + 1):
         mp[k] = m
         Pp[k] = P
         lo, hi = bounds[k], bounds[k + 1]
-        if hi > lo:
-            Hk = H[lo:hi]
-            nu = y[lo:hi] - Hk @ m
-            HP = Hk @ P
-            S = HP @ Hk.T
-            for i in range(hi - lo):
-                S[i, i] += sig[lo + i] ** 2
-            idx = np.empty(hi - lo, dtype=np.int64)
+        d = hi - lo
+        if d > 0:
+            for i in range(d):
+                s = y[lo + i]
+                for c in range(n):
+                    HP[i, c] = 0.0
+                for j in range(n):
+                    h = H[lo + i, j]
+                    if h != 0.0:
+                        s -= h * m[j]
+                        for c in range(n):
+                            HP[i, c] += h * P[j, c]
+                nu[i] = s
+            for i in range(d):
+                for i2 in range(d):
+                    s = 0.0
+                    for j in range(n):
+                        s += HP[i, j] * H[lo + i2, j]
+                    S[i, i2] = s
+                S[i, i] += sig[lo + i] * sig[lo + i]
             nk = 0
-            for i in range(hi - lo):
+            for i in range(d):
                 zi = nu[i] / np.sqrt(S[i, i])
                 z_all[lo + i] = zi
                 if edit_sigma < 0 or abs(zi) <= edit_sigma:
                     idx[nk] = i
                     nk += 1
             if nk:
-                idx = idx[:nk]
-                Hs = np.ascontiguousarray(Hk[idx])
-                nus = nu[idx]
-                Ss = np.ascontiguousarray(S[idx][:, idx])
-                K = np.linalg.solve(Ss, np.ascontiguousarray(HP[idx])).T.copy()
-                m = m + K @ nus
-                IKH = eye - K @ Hs
-                Rk = np.empty(nk)
-                for i in range(nk):
-                    Rk[i] = sig[lo + idx[i]] ** 2
-                P = IKH @ P @ IKH.T + (K * Rk) @ K.T
-                P = 0.5 * (P + P.T)
-                nis[k] = nus @ np.linalg.solve(Ss, nus)
-                for i in range(nk):
-                    keep[lo + idx[i]] = True
-                    K_rows[lo + idx[i]] = K[:, i]
+                for a in range(nk):
+                    ia = idx[a]
+                    for b in range(nk):
+                        Ss[a, b] = 0.5 * (S[ia, idx[b]] + S[idx[b], ia])
+                    for c in range(n):
+                        Hs[a, c] = H[lo + ia, c]
+                        HPs[a, c] = HP[ia, c]
+                        KT[a, c] = HP[ia, c]
+                    nus[a] = nu[ia]
+                    Rk[a] = sig[lo + ia] * sig[lo + ia]
+                _cholesky(Ss, Lc, nk)
+                _cho_solve(Lc, KT, nk, n)  # K^T = S^-1 H P
+                s = 0.0
+                for a in range(nk):  # NIS = nu^T S^-1 nu = |L^-1 nu|^2
+                    t_ = nus[a]
+                    for t in range(a):
+                        t_ -= Lc[a, t] * Ss[t, 0]
+                    Ss[a, 0] = t_ / Lc[a, a]  # Ss is free now: column 0 holds L^-1 nu
+                    s += Ss[a, 0] * Ss[a, 0]
+                nis[k] = s
+                for a in range(nk):
+                    f = nus[a]
+                    for c in range(n):
+                        m[c] += KT[a, c] * f
+                # Joseph form (I - K H) P (I - K H)^T + K R K^T, as T = P - K (H P); P+ = T - (T H^T) K^T + K R K^T
+                for r in range(n):
+                    for c in range(n):
+                        T[r, c] = P[r, c]
+                    for a in range(nk):
+                        f = KT[a, r]
+                        for c in range(n):
+                            T[r, c] -= f * HPs[a, c]
+                for r in range(n):
+                    for a in range(nk):
+                        s = 0.0
+                        for j in range(n):
+                            s += T[r, j] * Hs[a, j]
+                        U[r, a] = Rk[a] * KT[a, r] - s
+                for r in range(n):
+                    for c in range(n):
+                        P[r, c] = T[r, c]
+                    for a in range(nk):
+                        f = U[r, a]
+                        for c in range(n):
+                            P[r, c] += f * KT[a, c]
+                for r in range(n):
+                    for c in range(r + 1, n):
+                        v = 0.5 * (P[r, c] + P[c, r])
+                        P[r, c] = v
+                        P[c, r] = v
+                for a in range(nk):
+                    keep[lo + idx[a]] = True
+                    for c in range(n):
+                        K_rows[lo + idx[a], c] = KT[a, c]
         mf[k] = m
         Pf[k] = P
         if k == N:
             break
-        F = _transition(A, B, C, k, n)
-        m = F @ m
-        m[:6] += defect[k]
-        m[6:9] = w_next[k + 1]
-        P = F @ P @ F.T
+        # propagation: x' = A x + B w + C p + defect, w' fresh (mean w_next, variance q), p' = p
+        for r in range(6):
+            s = defect[k, r]
+            for j in range(6):
+                s += A[k, r, j] * m[j]
+            for j in range(3):
+                s += B[k, r, j] * m[6 + j]
+            for j in range(ne):
+                s += C[k, r, j] * m[9 + j]
+            m_new[r] = s
+            for c in range(n):
+                Y[r, c] = 0.0
+            for j in range(6):
+                f = A[k, r, j]
+                for c in range(n):
+                    Y[r, c] += f * P[j, c]
+            for j in range(3):
+                f = B[k, r, j]
+                for c in range(n):
+                    Y[r, c] += f * P[6 + j, c]
+            for j in range(ne):
+                f = C[k, r, j]
+                for c in range(n):
+                    Y[r, c] += f * P[9 + j, c]
+        FP[k] = Y
+        for r in range(6):
+            m[r] = m_new[r]
         for j in range(3):
-            P[6 + j, 6 + j] += q[j]
-    return mf, Pf, mp, Pp, nis, z_all, keep, K_rows
+            m[6 + j] = w_next[k + 1, j]
+        for r in range(6):
+            for r2 in range(r, 6):
+                s = 0.0
+                for j in range(6):
+                    s += Y[r, j] * A[k, r2, j]
+                for j in range(3):
+                    s += Y[r, 6 + j] * B[k, r2, j]
+                for j in range(ne):
+                    s += Y[r, 9 + j] * C[k, r2, j]
+                P[r, r2] = s
+                P[r2, r] = s
+            for j in range(ne):
+                P[r, 9 + j] = Y[r, 9 + j]
+                P[9 + j, r] = Y[r, 9 + j]
+        for r in range(6, 9):
+            for c in range(n):
+                P[r, c] = 0.0
+                P[c, r] = 0.0
+            P[r, r] = q[r - 6]
+    return mf, Pf, mp, Pp, nis, z_all, keep, K_rows, FP
 
 
 @njit(cache=True)
-def _backward(A, B, C, mf, Pf, mp, Pp):
+def _backward(A, B, C, mf, Pf, mp, Pp, FP):
+    """RTS smoother. The predicted covariance has the fresh w block diag(q) uncorrelated with the rest and F Pf has
+    zero w rows, so the gain G = Pf F^T Pp^-1 has zero w columns: only the (x, p) block of Pp is factored."""
     N = A.shape[0]
     n = mf.shape[1]
+    ne = n - 9
+    mx = 6 + ne
+    sel = np.empty(mx, dtype=np.int64)
+    for i in range(6):
+        sel[i] = i
+    for j in range(ne):
+        sel[6 + j] = 9 + j
     ms = mf.copy()
     Ps = Pf.copy()
-    G = np.empty((N, n, n))
+    G = np.zeros((N, n, n))
+    Sp = np.empty((mx, mx)); Lc = np.zeros((mx, mx)); GT = np.empty((mx, n)); D = np.empty((mx, mx))
+    VT = np.empty((mx, n)); dm = np.empty(mx)
     for k in range(N - 1, -1, -1):
-        F = _transition(A, B, C, k, n)
-        Gk = np.linalg.solve(Pp[k + 1], F @ Pf[k]).T.copy()
-        G[k] = Gk
-        ms[k] = mf[k] + Gk @ (ms[k + 1] - mp[k + 1])
-        Pk = Pf[k] + Gk @ (Ps[k + 1] - Pp[k + 1]) @ Gk.T
-        Ps[k] = 0.5 * (Pk + Pk.T)
+        for a in range(mx):
+            for b in range(mx):
+                Sp[a, b] = Pp[k + 1, sel[a], sel[b]]
+                D[a, b] = Ps[k + 1, sel[a], sel[b]] - Sp[a, b]
+            dm[a] = ms[k + 1, sel[a]] - mp[k + 1, sel[a]]
+        for c in range(n):
+            for a in range(6):
+                GT[a, c] = FP[k, a, c]
+            for j in range(ne):
+                GT[6 + j, c] = Pf[k, 9 + j, c]
+        _cholesky(Sp, Lc, mx)
+        _cho_solve(Lc, GT, mx, n)  # the (x, p) rows of G^T = Pp^-1 F Pf
+        for a in range(mx):
+            f = dm[a]
+            for r in range(n):
+                G[k, r, sel[a]] = GT[a, r]
+                ms[k, r] += GT[a, r] * f
+        for b in range(mx):
+            for c in range(n):
+                VT[b, c] = 0.0
+            for a in range(mx):
+                f = D[a, b]
+                for c in range(n):
+                    VT[b, c] += f * GT[a, c]
+        for r in range(n):
+            for b in range(mx):
+                f = VT[b, r]
+                for c in range(n):
+                    Ps[k, r, c] += f * GT[b, c]
+        for r in range(n):
+            for c in range(r + 1, n):
+                v = 0.5 * (Ps[k, r, c] + Ps[k, c, r])
+                Ps[k, r, c] = v
+                Ps[k, c, r] = v
     return ms, Ps, G
 
 
