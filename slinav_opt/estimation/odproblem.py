@@ -346,7 +346,8 @@ class Linearization:
 
 
 def linearizers(prob: ODProblem):
-    """Value-and-Jacobian Functions of the step and of every measurement block, built once per problem."""
+    """Value-and-Jacobian Functions of the step and of every measurement block, compiled (core.compiled: the
+    measurement Jacobians in CasADi's virtual machine cost more than the step's compiled), built once per problem."""
     cached = prob.linearizer_cache.get("functions")
     if cached is not None and cached[0] == prob.gm_nominal:
         return cached[1]
@@ -361,8 +362,9 @@ def linearizers(prob: ODProblem):
         hx, hw, hp = (ca.SX.sym(nm, k) for nm, k in (("x", 6), ("w", 3), ("p", npar)))
         me = ca.SX.sym("me", blk.menv.shape[1])
         o = blk.fn(hx, hw, hp, me)
-        lj = ca.Function("hl", [hx, hw, hp, me], [o, ca.jacobian(o, hx), ca.jacobian(o, hw), ca.jacobian(o, hp)])
-        meas.append(compiled.Bulk(lj.map(len(blk.index))))
+        lj = ca.Function(f"lin_{blk.name}", [hx, hw, hp, me],
+                         [o, ca.jacobian(o, hx), ca.jacobian(o, hw), ca.jacobian(o, hp)])
+        meas.append(compiled.Bulk(compiled.compiled(lj).map(len(blk.index))))
     prob.linearizer_cache["functions"] = (prob.gm_nominal, (step_map, meas))
     return step_map, meas
 
