@@ -173,6 +173,25 @@ def test_study_on_a_local_dask_cluster_with_two_workers(tmp_path, capsys):
     np.testing.assert_allclose([x[4:] for x in a], [x[4:] for x in b], rtol=1e-9)
 
 
+def _worker_environment(name):
+    import os
+
+    return os.environ.get(name)
+
+
+def test_local_cluster_workers_keep_glibc_malloc_defaults(monkeypatch):
+    """Dask's nanny sets MALLOC_TRIM_THRESHOLD_=65536, which turns off glibc's adaptive mmap threshold: every large
+    array is a fresh mmap (a third of a covariance run's time in page faults). The local cluster's workers go without
+    it, and keep Dask's one-thread BLAS."""
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    client = execute.connect(10, 2, None)
+    try:
+        assert set(client.run(_worker_environment, "MALLOC_TRIM_THRESHOLD_").values()) == {None}
+        assert set(client.run(_worker_environment, "OPENBLAS_NUM_THREADS").values()) == {"1"}
+    finally:
+        execute.close(client)
+
+
 def test_pairs_design_and_scale_axes(tmp_path):
     knobs = {"weights.range": [0.1, 1.0, 10.0], "weights.doppler": [0.1, 1.0, 10.0],
              "process_noise_sigma_mps2": {"scale": [0.1, 1.0, 10.0]}}

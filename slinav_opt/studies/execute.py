@@ -175,6 +175,14 @@ def check_address(scheduler: str) -> None:
         raise ClusterError(f"--scheduler {scheduler}: not a Dask scheduler address (e.g. tcp://host:8786)")
 
 
+# Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, which also turns off glibc's adaptive mmap
+# threshold: every array above 128 kB is then a fresh mmap, zeroed page by page. A run allocates ~100 such arrays
+# (the chain's per-node covariances, the linearization's Jacobians), and in that setting spent a third of its time
+# in the kernel (sys 7.3 s against 0.7 s for a group of 16 covariance runs, wall 1.6x). The local cluster's
+# workers keep glibc's defaults (a MALLOC_TRIM_THRESHOLD_ of the user's environment still wins).
+LOCAL_TRIM_KEY = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
+
+
 def workers_for(n_runs: int, workers: int | None, say=None) -> int:
     """Local worker processes for n_runs runs: as asked (default one per core), at most one per core and per run."""
     cores = os.cpu_count() or 1
@@ -214,10 +222,12 @@ def connect(n_todo: int, workers: int | None, scheduler: str | None, say=None, t
             raise ClusterError(f"--scheduler {scheduler}: the scheduler has no workers (none joined within "
                                f"{timeout_s:g} s); start some with: dask worker {scheduler}") from None
         return client
+    import dask
+
     n = workers_for(n_todo, workers, say)
     say(f"starting a local Dask cluster: {n} single-threaded worker processes")
-    with warnings.catch_warnings():  # "port 8787 in use, using another": expected beside another cluster
-        warnings.filterwarnings("ignore", message="Port .* is already in use")
+    with warnings.catch_warnings(), dask.config.set({LOCAL_TRIM_KEY: None}):
+        warnings.filterwarnings("ignore", message="Port .* is already in use")  # expected beside another cluster
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                                dashboard_address=None, silence_logs=logging.ERROR)
     client = Client(cluster)
