@@ -47,3 +47,50 @@ def test_bulk_results_are_fresh_arrays():
 def test_bulk_refuses_a_wrong_shape_with_its_name():
     with pytest.raises(ValueError, match=r"shape \(3, 3\) where 3x4"):
         compiled.Bulk(_mapped(4))(np.ones((3, 3)), np.ones((2, 4)))
+
+
+def _fresh_process(monkeypatch):
+    """What a new process knows: nothing loaded."""
+    monkeypatch.setattr(compiled, "_LOADED", {})
+    monkeypatch.setattr(compiled, "_BY_SERIAL", {})
+
+
+def _function():
+    x, p = ca.SX.sym("x", 3), ca.SX.sym("p", 2)
+    out = ca.vertcat(x[0] * x[1] * p[0], ca.sin(x[2]) + p[1])
+    return ca.Function("indexed", [x, p], [out, ca.jacobian(out, x)])
+
+
+def test_a_function_seen_before_loads_without_generating_its_code(tmp_path, monkeypatch):
+    """The second process finds the library through the serialized Function's index (no C code generated) and gets
+    the same numbers, to the bit; a damaged index or a library gone make it generate the code again."""
+    monkeypatch.setenv("SLINAV_CACHE", str(tmp_path / "cache"))
+    if compiled._compiler() is None:
+        pytest.skip("no C compiler")
+    fn = _function()
+    x, p = np.array([0.3, -1.2, 2.0]), np.array([0.7, 0.1])
+    ref = [np.asarray(r) for r in fn(x, p)]
+    _fresh_process(monkeypatch)
+    first = compiled.compiled(fn)
+    assert first is not fn
+    index = sorted((tmp_path / "cache" / "compiled").glob("indexed-s*.key"))
+    assert len(index) == 1
+
+    _fresh_process(monkeypatch)
+    generated = []
+    real = ca.CodeGenerator
+    monkeypatch.setattr(ca, "CodeGenerator", lambda *a, **k: generated.append(1) or real(*a, **k))
+    again = compiled.compiled(_function())  # the same Function built again, as a new problem builds it
+    assert again is not fn and not generated
+    for r, g in zip(ref, again(x, p)):
+        assert np.array_equal(np.asarray(g), r)
+
+    for damage in ("../../../etc/passwd", "\xff garbage"):
+        index[0].write_text(damage)
+        _fresh_process(monkeypatch)
+        out = compiled.compiled(_function())
+        assert generated and out is not fn
+        for r, g in zip(ref, out(x, p)):
+            assert np.array_equal(np.asarray(g), r)
+        assert len(index[0].read_text()) == 20  # written again
+        generated.clear()

@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -27,7 +28,8 @@ import numpy as np
 from . import cache
 from .atomic import write_atomic
 
-_LOADED: dict[str, ca.Function] = {}
+_LOADED: dict[str, ca.Function] = {}  # code key -> loaded library
+_BY_SERIAL: dict[str, ca.Function] = {}  # serialized Function's hash -> loaded library
 _WARNED: list[str] = []
 
 
@@ -42,12 +44,20 @@ def compiled(fn: ca.Function) -> ca.Function:
 
     Every library is written with a seal (``.so.sha256``: its key and checksum) and checked against it before it is
     loaded: a truncated, damaged or swapped library is rebuilt with one warning, never loaded (loading a damaged
-    shared library can crash the process without a word).
+    shared library can crash the process without a word). A library is keyed by its generated C code; generating
+    the code of a large Function only to hash it costs three times serializing it, so a small index file maps the
+    serialized Function to the code key it had, and a Function seen before (in any process) is loaded without
+    generating its code again.
     """
     cc = _compiler()
     folder = cache.default_dir()
     if cc is None or folder is None:
         return fn
+    out_dir = Path(folder) / "compiled"
+    serial = _serial_key(fn)
+    known = _known_library(out_dir, fn.name(), serial)
+    if known is not None:
+        return known
     with tempfile.TemporaryDirectory() as tmp:
         src = Path(tmp) / f"{fn.name()}.c"
         gen = ca.CodeGenerator(src.name, {"with_header": False})
@@ -56,8 +66,7 @@ def compiled(fn: ca.Function) -> ca.Function:
         code = src.read_bytes()
         key = hashlib.sha256(code + ca.__version__.encode()).hexdigest()[:20]
         if key in _LOADED:
-            return _LOADED[key]
-        out_dir = Path(folder) / "compiled"
+            return _remember(out_dir, fn.name(), serial, key, _LOADED[key])
         lib = out_dir / f"{fn.name()}-{key}.so"
         try:
             out_dir.mkdir(parents=True, exist_ok=True)
@@ -72,13 +81,71 @@ def compiled(fn: ca.Function) -> ca.Function:
             cache.warn(f"cannot keep compiled model code in {out_dir} ({exc.strerror or exc}); using it uncompiled "
                        "(same numbers, slower)")
             return fn
+    ext = _load(fn.name(), lib, key)
+    return fn if ext is None else _remember(out_dir, fn.name(), serial, key, ext)
+
+
+def _load(name: str, lib: Path, key: str, warn: bool = True) -> ca.Function | None:
     try:
-        ext = ca.external(fn.name(), str(lib))
+        ext = ca.external(name, str(lib))
     except RuntimeError as exc:
-        cache.warn(f"the compiled library {lib} does not load ({str(exc).splitlines()[0][:80]}); using the function "
-                   "uncompiled (same numbers, slower)")
-        return fn
+        if warn:
+            cache.warn(f"the compiled library {lib} does not load ({str(exc).splitlines()[0][:80]}); using the "
+                       "function uncompiled (same numbers, slower)")
+        return None
     _LOADED[key] = ext
+    return ext
+
+
+def _serial_key(fn: ca.Function) -> str | None:
+    """A hash of the serialized SX Function (None otherwise: then the code is generated). Only an SX Function
+    serializes faster than its code is generated (a 5,760-interval mapaccum serializes in three times as long)."""
+    if not fn.is_a("SXFunction"):
+        return None
+    try:
+        text = fn.serialize()
+    except RuntimeError:
+        return None
+    return hashlib.sha256(text.encode() + ca.__version__.encode()).hexdigest()[:20]
+
+
+def _index_path(out_dir: Path, name: str, serial: str) -> Path:
+    return out_dir / f"{name}-s{serial}.key"
+
+
+def _known_library(out_dir: Path, name: str, serial: str | None) -> ca.Function | None:
+    """The loaded library of a Function serialized as before, or None (then its code is generated and hashed)."""
+    if serial is None:
+        return None
+    ext = _BY_SERIAL.get(serial)
+    if ext is not None:
+        return ext
+    try:
+        key = _index_path(out_dir, name, serial).read_text().strip()
+    except (OSError, UnicodeDecodeError):
+        return None
+    if not re.fullmatch(r"[0-9a-f]{20}", key):
+        return None  # a damaged index: the code is generated and the index written again
+    if key in _LOADED:
+        ext = _LOADED[key]
+    else:
+        lib = out_dir / f"{name}-{key}.so"
+        if not _sealed(lib, key):  # missing or damaged: the full path rebuilds it (and says so)
+            return None
+        ext = _load(name, lib, key, warn=False)  # if it does not load, the full path tries again and warns
+        if ext is None:
+            return None
+    _BY_SERIAL[serial] = ext
+    return ext
+
+
+def _remember(out_dir: Path, name: str, serial: str | None, key: str, ext: ca.Function) -> ca.Function:
+    if serial is not None:
+        _BY_SERIAL[serial] = ext
+        try:
+            write_atomic(_index_path(out_dir, name, serial), key.encode())
+        except OSError:
+            pass  # no index: the next process generates the code to find the library, as it would have
     return ext
 
 
