@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from slinav_opt.core import compiled
+from conftest import PROBLEM_A
 
 
 def _mapped(n):
@@ -94,3 +95,30 @@ def test_a_function_seen_before_loads_without_generating_its_code(tmp_path, monk
             assert np.array_equal(np.asarray(g), r)
         assert len(index[0].read_text()) == 20  # written again
         generated.clear()
+
+
+def test_precompile_builds_the_libraries_the_od_problem_then_loads(tmp_path, monkeypatch, problem_a):
+    """odproblem.precompile (run in another process while a cold run's truth propagates) makes the very Functions
+    build() and linearizers() make: afterwards the OD problem compiles neither the reference's accumulated step
+    nor the step's Jacobian again."""
+    from slinav_opt.config import Run
+    from slinav_opt.estimation import odproblem
+    from slinav_opt.simulation import scenario
+
+    if compiled._compiler() is None:
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("SLINAV_CACHE", str(tmp_path / "cache"))
+    _fresh_process(monkeypatch)
+    built = []
+    real = compiled._build
+    monkeypatch.setattr(compiled, "_build", lambda cc, src, lib, key, tmp: built.append(lib.name.split("-")[0])
+                        or real(cc, src, lib, key, tmp))
+    run = Run(problem=str(PROBLEM_A), arc_duration_h=2.0, measurements=("accelerometer",))
+    et0, et1 = scenario.arc_bounds(problem_a, run)
+    odproblem.precompile(problem_a, run, et0, et1)
+    assert built == ["ref", "lin_step"]
+    built.clear()
+    _fresh_process(monkeypatch)  # the run's own process: it finds them on disk
+    prob = odproblem.build(scenario.build(problem_a, run))
+    odproblem.linearizers(prob)
+    assert "ref" not in built and "lin_step" not in built, built

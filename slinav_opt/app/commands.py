@@ -211,12 +211,18 @@ def _timed_prepare(run, problem, timings, checked):
     return sc, prob
 
 
-def _warm_filter_kernels() -> None:
-    """Input checked, work ahead: the filter's compiled kernels start compiling on the other core if this is the
-    first run after an install (kernels.py)."""
+def _warm_filter_kernels(problem=None, run=None) -> None:
+    """Input checked, work ahead on the other core: the filter's compiled kernels if this is the first run after an
+    install, and the OD problem's model code if the truth must be propagated (kernels.py)."""
+    from ..core import cache
     from ..estimation import kernels
+    from ..simulation import scenario
 
     kernels.compile_in_background()
+    if run is not None and not run.truthless and run.truth_kernels is None:
+        et0, et1 = scenario.arc_bounds(problem, run)
+        if not cache.has_entry(cache.truth_key(problem, et0, et1)):
+            kernels.precompile_in_background(problem, run, et0, et1)
 
 
 def _cmd_run(args) -> int:
@@ -229,7 +235,7 @@ def _cmd_run(args) -> int:
         from .covariance_command import run_covariance
 
         return run_covariance(args, run, problem, t0)
-    _warm_filter_kernels()
+    _warm_filter_kernels(problem, run)
     stages = {}
     with folder.OutputFolder(args.out) as out:
         sc, prob = _timed_prepare(run, problem, stages, checked)
@@ -278,7 +284,7 @@ def _cmd_compare(args) -> int:
     t0 = time.perf_counter()
     run, problem = _load_problem_and_run(args, None, args.config)
     checked = _prechecked(problem, run, _where(args, args.config))
-    _warm_filter_kernels()
+    _warm_filter_kernels(problem, run)
     with folder.OutputFolder(args.out) as out:
         sc, prob = _timed_prepare(run, problem, {}, checked)
         results, rows = {}, []

@@ -152,6 +152,12 @@ def unseal(key: str, data: bytes) -> tuple[bytes | None, str]:
     return payload, ""
 
 
+def has_entry(key: str) -> bool:
+    """Whether an entry is at hand (in memory, or a file on disk: not checked here), i.e. probably not rebuilt."""
+    folder = default_dir()
+    return key in _MEMORY or (folder is not None and (Path(folder) / f"{key}.pkl").is_file())
+
+
 def cached(key: str, build, folder: Path | None = None, use_disk: bool = True):
     """The object stored under key: from memory, else from disk, else build() (then stored in both).
 

@@ -5,11 +5,16 @@ loaded from numba's cache. On the first run the commands start that compile
 in a second process, on the other core, while the truth propagates; the
 estimators wait for it (await_background) rather than compiling the same
 kernels again. Nothing here is physics: the kernels are chain.py's.
+
+The OD problem's largest model code (the step's Jacobian and the reference's
+accumulated step, ~5 s of C compiling on a cold cache) is likewise compiled
+ahead, in another process, while a run propagates its truth (precompile_in_background).
 """
 
 from __future__ import annotations
 
 import os
+import pickle
 import subprocess
 import sys
 from pathlib import Path
@@ -21,6 +26,7 @@ from . import chain
 from ..core import interrupt
 
 _WARMER: list = []  # the background process compiling the kernels, while it runs
+_PRECOMPILER: list = []  # the background process compiling the OD problem's model code
 
 
 def kernels_cached() -> bool:
@@ -81,3 +87,30 @@ def warm() -> None:
     prob = SimpleNamespace(estimated=(0,), considered=(1,), sigma_w=np.ones(3), x0_prior=np.zeros(6),
                            sigma0=np.ones(6), p_prior=np.zeros(npar), param_sigma=np.ones(npar))
     chain.run(lin, prob, smooth=True, edit_sigma=3.0, consider=prob.considered)
+
+
+def precompile_in_background(problem, run, et_start_s: float, et_end_s: float) -> None:
+    """A run about to propagate its truth: compile the OD problem's step Jacobian and accumulated step
+    (odproblem.precompile) in another process meanwhile. They land in the compiled-code cache, where the OD
+    problem finds them (a library still being built is waited for, under its lock). Nothing if that cache is off or
+    there is no C compiler; a child that fails leaves the run to compile them itself."""
+    from ..core import cache, compiled
+
+    if os.environ.get("SLINAV_KERNEL_WARMER") or compiled._compiler() is None or cache.default_dir() is None:
+        return
+    try:
+        child = subprocess.Popen([sys.executable, "-c", "from slinav_opt.estimation import kernels; kernels._precompile_stdin()"],
+                                 env={**os.environ, "SLINAV_KERNEL_WARMER": "1"}, stdin=subprocess.PIPE,
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        child.stdin.write(pickle.dumps((problem, run, et_start_s, et_end_s)))
+        child.stdin.close()
+    except OSError:
+        return
+    _PRECOMPILER.append(child)  # held (not waited for): the libraries' locks order the two processes
+
+
+def _precompile_stdin() -> None:
+    from . import odproblem
+
+    problem, run, et_start_s, et_end_s = pickle.loads(sys.stdin.buffer.read())
+    odproblem.precompile(problem, run, et_start_s, et_end_s)

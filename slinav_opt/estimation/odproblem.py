@@ -92,14 +92,47 @@ class ODProblem:
 
     def step_full(self) -> ca.Function:
         """(x, w, env, p_full) -> x_next with Gm, NG scale and SH coefficient changes from the parameter vector."""
-        x, w, env, p = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("env", self.env.shape[1]), ca.SX.sym("p", self.n_params)
-        args = [x, w, env, self.gm_nominal * (1 + p[0]), 1 + p[1]]
-        if self.step.n_in() == 6:  # a step with SH coefficient changes (dynamics.step_function(partials=...))
-            args.append(p[len(PARAMS):])
-        elif self.n_params > len(PARAMS):
-            raise ValueError("gravity coefficient parameters need a step function that takes their changes")
-        out = self.step(*args)
-        return ca.Function("step_p", [x, w, env, p], [out])
+        return _step_full(self.step, self.env.shape[1], self.gm_nominal, self.n_params)
+
+
+def _step_full(step: ca.Function, env_width: int, gm_nominal: float, n_params: int) -> ca.Function:
+    x, w, env, p = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("env", env_width), ca.SX.sym("p", n_params)
+    args = [x, w, env, gm_nominal * (1 + p[0]), 1 + p[1]]
+    if step.n_in() == 6:  # a step with SH coefficient changes (dynamics.step_function(partials=...))
+        args.append(p[len(PARAMS):])
+    elif n_params > len(PARAMS):
+        raise ValueError("gravity coefficient parameters need a step function that takes their changes")
+    return ca.Function("step_p", [x, w, env, p], [step(*args)])
+
+
+def _step_jacobian(step_full: ca.Function) -> ca.Function:
+    """(x, w, env, p) -> (x_next, d/dx, d/dw, d/dp): what the linearization maps over the intervals."""
+    xs, ws = ca.SX.sym("x", 6), ca.SX.sym("w", 3)
+    es, ps = ca.SX.sym("e", step_full.size1_in(2)), ca.SX.sym("p", step_full.size1_in(3))
+    out = step_full(xs, ws, es, ps)
+    return ca.Function("lin_step", [xs, ws, es, ps], [out, ca.jacobian(out, xs), ca.jacobian(out, ws), ca.jacobian(out, ps)])
+
+
+def _filter_step(problem, run, et_start_s: float):
+    """(filter models, Bennu's frame, filter gravity, step function, nominal Gm) of a run's OD problem."""
+    filt = models.filter_models(problem)
+    body = dynamics.BodyFrame.from_config(problem.bennu, et_start_s)
+    grav = dynamics.gravity_function(filt.gravity, body, "filter_gravity")
+    step = dynamics.step_function(grav, run.batch.node_step_s, run.batch.substeps,
+                                  partials=dynamics.coefficient_partials_function(filt.gravity, body,
+                                                                                  gravity_coefficients(run)))
+    return filt, body, grav, step, filt.gravity.gm_m3ps2
+
+
+def precompile(problem, run, et_start_s: float, et_end_s: float) -> None:
+    """Compile, into the disk cache, the OD problem's two largest model codes (the step's Jacobian and the
+    reference's accumulated step) before the problem exists: the same Functions build() and linearizers() make,
+    hence the same libraries. A cold run starts this in another process while its truth propagates (kernels.py)."""
+    _filt, _body, _grav, step, gm_nom = _filter_step(problem, run, et_start_s)
+    n_params = len(_param_setup(problem, run)[0])
+    n_nodes = len(ephemeris.utc_second_grid(et_start_s, et_end_s, run.batch.node_step_s))
+    compiled.compiled(step.mapaccum("ref", n_nodes - 1))  # needed first: the reference, right after the truth
+    compiled.compiled(_step_jacobian(_step_full(step, dynamics.env_width(run.batch.substeps), gm_nom, n_params)))
 
 
 def _uniform(fn_kind: str, fn: ca.Function, gm_nominal: float, menv_len: int, n_params: int) -> ca.Function:
@@ -167,16 +200,10 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
     bset = run.batch
     et_nodes = ephemeris.utc_second_grid(scen.et_start_s, scen.et_end_s, bset.node_step_s)
     h = bset.node_step_s
-    filt = models.filter_models(problem)
-    body = dynamics.BodyFrame.from_config(problem.bennu, scen.et_start_s)
-    grav = dynamics.gravity_function(filt.gravity, body, "filter_gravity")
+    filt, body, grav, step, gm_nom = _filter_step(problem, run, scen.et_start_s)
     names, sig, est, con, p_prior = _param_setup(problem, run)
     if zero_draws:
         p_prior = np.zeros_like(p_prior)
-    coeffs = gravity_coefficients(run)
-    step = dynamics.step_function(grav, h, bset.substeps, partials=dynamics.coefficient_partials_function(
-        filt.gravity, body, coeffs))
-    gm_nom = filt.gravity.gm_m3ps2
 
     x0_true = None if truth is None else np.r_[truth.position(et_nodes[0]), truth.velocity(et_nodes[0])]
     if scen.a_priori is not None:  # from the run file (real data, or a chosen a priori)
@@ -351,12 +378,8 @@ def linearizers(prob: ODProblem):
     cached = prob.linearizer_cache.get("functions")
     if cached is not None and cached[0] == prob.gm_nominal:
         return cached[1]
-    sf = prob.step_full()
     npar = prob.n_params
-    xs, ws, es, ps = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("e", prob.env.shape[1]), ca.SX.sym("p", npar)
-    out = sf(xs, ws, es, ps)
-    jac = ca.Function("lin_step", [xs, ws, es, ps], [out, ca.jacobian(out, xs), ca.jacobian(out, ws), ca.jacobian(out, ps)])
-    step_map = compiled.Bulk(compiled.compiled(jac).map(prob.n_intervals))
+    step_map = compiled.Bulk(compiled.compiled(_step_jacobian(prob.step_full())).map(prob.n_intervals))
     meas = []
     for blk in prob.blocks:
         hx, hw, hp = (ca.SX.sym(nm, k) for nm, k in (("x", 6), ("w", 3), ("p", npar)))
