@@ -163,3 +163,16 @@ def test_background_writer_is_stopped_when_its_block_fails(tmp_path):
             raise KeyError("the estimate failed")
     assert d._proc is None  # stopped and reaped, not left running
     assert not (tmp_path / "marker").exists()
+
+
+def test_csv_floats_are_plain_numbers_with_every_digit(tmp_path):
+    """numpy scalars are floats too: a CSV cell is their digits (repr of the float), never 'np.float64(...)'."""
+    import csv
+
+    from slinav_opt.output import files
+
+    x = 0.1 + 0.2
+    files.write_csv(tmp_path / "t.csv", [{"a": np.float64(x), "b": x, "c": "text", "d": np.int64(3)}])
+    row = next(csv.DictReader((tmp_path / "t.csv").open()))
+    assert row == {"a": repr(x), "b": repr(x), "c": "text", "d": "3"}
+    assert float(row["a"]) == x

@@ -65,7 +65,7 @@ def write_csv(path, rows: list[dict]) -> Path:
         w = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
         w.writeheader()
         for r in rows:
-            w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
+            w.writerow({k: (repr(float(v)) if isinstance(v, float) else v) for k, v in r.items()})  # np.float64 too
     return write_text(path, buf.getvalue())
 
 
