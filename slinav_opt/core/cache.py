@@ -152,10 +152,14 @@ def unseal(key: str, data: bytes) -> tuple[bytes | None, str]:
     return payload, ""
 
 
+def _entry_path(folder, key: str) -> Path:
+    return Path(folder) / f"{key}.pkl"
+
+
 def has_entry(key: str) -> bool:
     """Whether an entry is at hand (in memory, or a file on disk: not checked here), i.e. probably not rebuilt."""
     folder = default_dir()
-    return key in _MEMORY or (folder is not None and (Path(folder) / f"{key}.pkl").is_file())
+    return key in _MEMORY or (folder is not None and _entry_path(folder, key).is_file())
 
 
 def cached(key: str, build, folder: Path | None = None, use_disk: bool = True):
@@ -173,7 +177,7 @@ def cached(key: str, build, folder: Path | None = None, use_disk: bool = True):
     from filelock import FileLock
 
     folder = Path(folder)
-    path = folder / f"{key}.pkl"
+    path = _entry_path(folder, key)
     try:
         lock = FileLock(str(path) + ".lock")
         lock.acquire()

@@ -174,6 +174,16 @@ def _cho_solve(L, X, d, ncol):
 
 
 @njit(cache=True)
+def _symmetrize(M, n):
+    """M[:n, :n] <- (M + M^T) / 2 in place."""
+    for r in range(n):
+        for c in range(r + 1, n):
+            v = 0.5 * (M[r, c] + M[c, r])
+            M[r, c] = v
+            M[c, r] = v
+
+
+@njit(cache=True)
 def _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q, edit_sigma):
     """Kalman filter along the chain, Joseph-form updates. The transition's structure F = [[A B C], [0 0 0],
     [0 0 I]] (w fresh each interval, p constant) replaces dense products. Also returns FP[k], the first six rows of
@@ -196,7 +206,7 @@ def _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q, edit_sigma):
     P = P0.copy()
     HP = np.empty((dmax, n)); S = np.empty((dmax, dmax)); nu = np.empty(dmax); Lc = np.zeros((dmax, dmax))
     Hs = np.empty((dmax, n)); KT = np.empty((dmax, n)); HPs = np.empty((dmax, n)); Ss = np.empty((dmax, dmax))
-    nus = np.empty(dmax); Rk = np.empty(dmax); idx = np.empty(dmax, dtype=np.int64)
+    nus = np.empty(dmax); wnu = np.empty(dmax); Rk = np.empty(dmax); idx = np.empty(dmax, dtype=np.int64)
     T = np.empty((n, n)); U = np.empty((n, dmax)); Y = np.empty((6, n)); m_new = np.empty(6)
     for k in range(N + 1):
         mp[k] = m
@@ -246,9 +256,9 @@ def _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q, edit_sigma):
                 for a in range(nk):  # NIS = nu^T S^-1 nu = |L^-1 nu|^2
                     t_ = nus[a]
                     for t in range(a):
-                        t_ -= Lc[a, t] * Ss[t, 0]
-                    Ss[a, 0] = t_ / Lc[a, a]  # Ss is free now: column 0 holds L^-1 nu
-                    s += Ss[a, 0] * Ss[a, 0]
+                        t_ -= Lc[a, t] * wnu[t]
+                    wnu[a] = t_ / Lc[a, a]
+                    s += wnu[a] * wnu[a]
                 nis[k] = s
                 for a in range(nk):
                     f = nus[a]
@@ -275,11 +285,7 @@ def _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q, edit_sigma):
                         f = U[r, a]
                         for c in range(n):
                             P[r, c] += f * KT[a, c]
-                for r in range(n):
-                    for c in range(r + 1, n):
-                        v = 0.5 * (P[r, c] + P[c, r])
-                        P[r, c] = v
-                        P[c, r] = v
+                _symmetrize(P, n)
                 for a in range(nk):
                     keep[lo + idx[a]] = True
                     for c in range(n):
@@ -387,11 +393,7 @@ def _backward(A, B, C, mf, Pf, mp, Pp, FP):
                 f = VT[b, r]
                 for c in range(n):
                     Ps[k, r, c] += f * GT[b, c]
-        for r in range(n):
-            for c in range(r + 1, n):
-                v = 0.5 * (Ps[k, r, c] + Ps[k, c, r])
-                Ps[k, r, c] = v
-                Ps[k, c, r] = v
+        _symmetrize(Ps[k], n)
     return ms, Ps, G
 
 
