@@ -73,3 +73,18 @@ def test_geometry_summary_is_physical(problem_a, eph_a, problem_b, eph_b):
 def test_sampled_outside_span_raises(eph_a):
     with pytest.raises(ephemeris.EphemerisError):
         eph_a.sun.pos(eph_a.et_end_s + 10 * 86400.0)
+
+
+def test_hermite_row_is_the_spline_to_the_bit(eph_a):
+    """The truth's one-epoch interpolation evaluates the very PPoly of Sampled.pos_rel, grid points and ends included."""
+    sun, earth = eph_a.about_bennu()
+    span = sun.et_s[-1] - sun.t_ref
+    rng = np.random.default_rng(7)
+    x = np.r_[0.0, span, sun.et_s[5] - sun.t_ref, rng.uniform(0.0, span, 500)]
+    out = np.empty(3)
+    for track in (sun, earth):
+        breaks, coeffs = track.table()
+        want = track.pos_rel(x)
+        for i, xi in enumerate(x):
+            ephemeris.hermite_row(xi, breaks, coeffs, out)
+            np.testing.assert_array_equal(out, want[i])

@@ -89,7 +89,8 @@ def test_truth_integration_error_against_a_tight_reference(truth_a_14h, problem_
     i = [m for _, _, m in phases].index(attitude.SLEW)
     slew, earth = phases[i], phases[i + 1]
     mdl, body, grav = truth._truth_gravity(problem_a, tr.et_s[0])
-    rhs = truth._rhs_factory(grav, body, tr.eph, mdl, tr.schedule, problem_a.bennu.gm_m3ps2)
+    rhs = truth._rhs_factory(grav, body, tr.eph, mdl, tr.schedule, problem_a.bennu.gm_m3ps2,
+                               (tr.et_s[0], tr.et_s[-1]))
     k = np.searchsorted(tr.et_s, slew[0]) - 1
     y0 = np.r_[tr.r_eme_m[k], tr.v_eme_mps[k]]
     grid = np.r_[tr.et_s[k], slew[0], slew[1], earth[0] + 3600.0]
@@ -182,3 +183,45 @@ def test_a_fresh_truth_says_where_its_time_went(truth_a_14h):
     st = truth_a_14h.stats
     assert st["pid"] == os.getpid() and 0.0 < st["setup_s"] <= st["propagation_s"]
     assert st["rhs_evaluations"] > 100
+
+
+def test_state_rhs_is_the_batch_models_for_one_state(truth_a_14h, problem_a):
+    """The truth's one-state right-hand side (geometry kernel + compiled Function) against the batch routines it
+    replaces (schedule, ng_accelerations_sc, gravity Function) at epochs of every attitude mode: rounding level.
+    The 14 h arc has no imaging sweep: a schedule with one added in its first hours covers that mode."""
+    import dataclasses
+
+    tr = truth_a_14h
+    mdl, body, grav = truth._truth_gravity(problem_a, tr.et_s[0])
+    gm = problem_a.bennu.gm_m3ps2
+    sweep = attitude.Window(tr.et_s[0] + 600.0, tr.et_s[0] + 600.0 + problem_a.attitude.imaging_sweep_duration_s)
+    modes = set()
+    for schedule in (tr.schedule, dataclasses.replace(tr.schedule, imaging_windows=[sweep])):
+        rhs = truth._rhs_factory(grav, body, tr.eph, mdl, schedule, gm, (tr.et_s[0], tr.et_s[-1]))
+        for i in range(0, len(tr.et_s), 23):
+            t, r = tr.et_s[i], tr.r_eme_m[i]
+            sun, earth = tr.eph.sun_from_bennu(t), tr.eph.earth_from_bennu(t)
+            dcm, mode = schedule.evaluate([t], r, sun, earth)
+            modes.add(int(mode[0]))
+            ng = models.ng_accelerations_sc(mdl, r[None], sun[None], dcm)
+            a_ng = dcm[0].T @ sum(ng.values())[0]
+            a_grav = sum(np.asarray(a).ravel() for a in grav(r, body.w_rad(t), sun, gm))
+            got = rhs.acceleration(t, r)
+            assert np.abs(got - (a_grav + a_ng)).max() <= 1e-14 * np.abs(a_grav).max()
+            assert np.abs((got - a_grav) - a_ng).max() <= 1e-9 * np.abs(a_ng).max()  # the 1e-8 m/s^2 part, on its own
+    assert modes == {attitude.SCIENCE, attitude.SLEW, attitude.EARTH, attitude.IMAGING}
+
+
+def test_slew_follows_scipy_rotations():
+    """The compiled slew against SciPy's Rotation (what it follows step by step): the ends and a fraction between."""
+    from scipy.spatial.transform import Rotation
+
+    a = Rotation.random(20, random_state=1).as_matrix()
+    b = Rotation.random(20, random_state=2).as_matrix()
+    frac = np.linspace(0.0, 1.0, 20)
+    rel = Rotation.from_matrix(a @ np.transpose(b, (0, 2, 1))).as_rotvec()
+    want = np.transpose(Rotation.from_rotvec(rel * frac[:, None]).as_matrix(), (0, 2, 1)) @ a
+    got = attitude.slew_dcm(a, b, frac)
+    np.testing.assert_allclose(got, want, rtol=0, atol=5e-15)
+    np.testing.assert_allclose(got[-1], b[-1], rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(got[0], a[0])

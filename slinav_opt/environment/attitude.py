@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+from numba import njit
 
 SCIENCE, SLEW, EARTH, IMAGING = 0, 1, 2, 3
 
@@ -25,48 +25,26 @@ class Window:
     end_s: float
 
 
-def _unit(v):
-    return v / np.sqrt(v[..., 0:1] ** 2 + v[..., 1:2] ** 2 + v[..., 2:3] ** 2)
-
-
-def _dot(a, b):
-    return a[..., 0:1] * b[..., 0:1] + a[..., 1:2] * b[..., 1:2] + a[..., 2:3] * b[..., 2:3]
-
-
-def _frame(x, z):
-    """Rows x, z x x, z of unit x and z at right angles, as dcm_sc_from_eme (N, 3, 3). Written out component by
-    component: the truth asks for one attitude per right-hand side, where numpy's general routines cost more than
-    the arithmetic."""
-    out = np.empty(x.shape[:-1] + (3, 3))
-    out[..., 0, :] = x
-    out[..., 2, :] = z
-    out[..., 1, 0] = z[..., 1] * x[..., 2] - z[..., 2] * x[..., 1]
-    out[..., 1, 1] = z[..., 2] * x[..., 0] - z[..., 0] * x[..., 2]
-    out[..., 1, 2] = z[..., 0] * x[..., 1] - z[..., 1] * x[..., 0]
-    return out
-
-
-def _dcm_from_primary_secondary(primary_x, secondary_z):
-    """dcm_sc_from_eme with +X along primary and +Z as close to secondary as possible (rows = axes)."""
-    x = _unit(primary_x)
-    z = _unit(secondary_z - _dot(secondary_z, x) * x)
-    return _frame(x, z)
-
-
 def science_dcm(r_eme_m, sun_eme_m):
-    """+Z nadir, +X toward the Sun (rows = spacecraft axes in EME2000)."""
-    z = _unit(-r_eme_m)
-    x = _unit(sun_eme_m - _dot(sun_eme_m, z) * z)
-    return _frame(x, z)
+    """+Z nadir, +X toward the Sun (rows = spacecraft axes in EME2000): (N, 3, 3) for (N, 3) positions."""
+    r, sun = _rows(r_eme_m), _rows(sun_eme_m)
+    out = np.empty((len(r), 3, 3))
+    _science_many(r, sun, out)
+    return out
 
 
 def earth_dcm(r_eme_m, earth_eme_m, sun_eme_m=None, secondary: str = "nadir"):
     """+X (HGA) at Earth; +Z as close to nadir (secondary 'nadir'), to the Sun ('sun') or away from it ('anti_sun')
     as that allows. With the Sun as secondary it stays in the X-Z plane: the Y-axis array gimbals see it face on."""
-    if secondary == "nadir":
-        return _dcm_from_primary_secondary(earth_eme_m - r_eme_m, -r_eme_m)
-    to_sun = sun_eme_m - r_eme_m
-    return _dcm_from_primary_secondary(earth_eme_m - r_eme_m, to_sun if secondary == "sun" else -to_sun)
+    r, earth = _rows(r_eme_m), _rows(earth_eme_m)
+    sun = r if sun_eme_m is None else _rows(sun_eme_m)  # not read with the nadir secondary
+    out = np.empty((len(r), 3, 3))
+    _earth_many(r, earth, sun, SECONDARY_CODE[secondary], out)
+    return out
+
+
+def _rows(x) -> np.ndarray:
+    return np.ascontiguousarray(np.atleast_2d(np.asarray(x, dtype=float)))
 
 
 def earth_windows(et_start_s: float, et_end_s: float, att_cfg) -> list[Window]:
@@ -107,9 +85,180 @@ def slew_dcm(dcm_from, dcm_to, frac):
     dcm_from dcm_to^T; a fraction of its rotation vector is applied on the right of
     the first attitude's sc-to-EME rotation.
     """
-    rel = Rotation.from_matrix(dcm_from @ np.transpose(dcm_to, (0, 2, 1))).as_rotvec()
-    part = Rotation.from_rotvec(rel * frac[:, None]).as_matrix()
-    return np.transpose(part, (0, 2, 1)) @ dcm_from
+    dcm_from, dcm_to = np.asarray(dcm_from, dtype=float), np.asarray(dcm_to, dtype=float)
+    out = np.empty_like(dcm_from)
+    for i in range(len(dcm_from)):
+        _slew_one(dcm_from[i], dcm_to[i], float(frac[i]), out[i])
+    return out
+
+
+# ------------------------------------------------- compiled kernels --
+# One attitude per right-hand side of the truth, and tens of thousands for the accelerometer's quadrature: the
+# schedule's geometry is written as scalar kernels (numba) that both call. Rotation arithmetic follows SciPy's
+# Rotation (Shepperd's quaternion, rotation vector with its small-angle series) step by step.
+@njit(cache=True, inline="always")
+def _unit3(x, y, z):
+    n = math.sqrt(x * x + y * y + z * z)
+    return x / n, y / n, z / n
+
+
+@njit(cache=True, inline="always")
+def _frame_rows(out, x0, x1, x2, z0, z1, z2):
+    out[0, 0], out[0, 1], out[0, 2] = x0, x1, x2
+    out[2, 0], out[2, 1], out[2, 2] = z0, z1, z2
+    out[1, 0] = z1 * x2 - z2 * x1
+    out[1, 1] = z2 * x0 - z0 * x2
+    out[1, 2] = z0 * x1 - z1 * x0
+
+
+@njit(cache=True)
+def _primary_secondary(out, p0, p1, p2, s0, s1, s2):
+    x0, x1, x2 = _unit3(p0, p1, p2)
+    d = s0 * x0 + s1 * x1 + s2 * x2
+    z0, z1, z2 = _unit3(s0 - d * x0, s1 - d * x1, s2 - d * x2)
+    _frame_rows(out, x0, x1, x2, z0, z1, z2)
+
+
+@njit(cache=True)
+def _science_one(r, sun, out):
+    z0, z1, z2 = _unit3(-r[0], -r[1], -r[2])
+    d = sun[0] * z0 + sun[1] * z1 + sun[2] * z2
+    x0, x1, x2 = _unit3(sun[0] - d * z0, sun[1] - d * z1, sun[2] - d * z2)
+    _frame_rows(out, x0, x1, x2, z0, z1, z2)
+
+
+@njit(cache=True)
+def _earth_one(r, earth, sun, secondary, out):
+    """secondary: 0 nadir, 1 Sun, 2 away from the Sun (earth_dcm)."""
+    if secondary == 0:
+        s0, s1, s2 = -r[0], -r[1], -r[2]
+    elif secondary == 1:
+        s0, s1, s2 = sun[0] - r[0], sun[1] - r[1], sun[2] - r[2]
+    else:
+        s0, s1, s2 = -(sun[0] - r[0]), -(sun[1] - r[1]), -(sun[2] - r[2])
+    _primary_secondary(out, earth[0] - r[0], earth[1] - r[1], earth[2] - r[2], s0, s1, s2)
+
+
+@njit(cache=True)
+def _quat_from_matrix(m, q):
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    choice, best = 3, tr
+    for i in range(2, -1, -1):  # argmax, first of equals
+        if m[i, i] >= best:
+            choice, best = i, m[i, i]
+    if choice == 3:
+        q[0], q[1], q[2], q[3] = m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1], 1 + tr
+    else:
+        i = choice
+        j, k = (i + 1) % 3, (i + 2) % 3
+        q[i] = 1 - tr + 2 * m[i, i]
+        q[j] = m[j, i] + m[i, j]
+        q[k] = m[k, i] + m[i, k]
+        q[3] = m[k, j] - m[j, k]
+    n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    for i in range(4):
+        q[i] /= n
+
+
+@njit(cache=True)
+def _matrix_from_rotvec(v0, v1, v2, out):
+    angle = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    if angle <= 1e-3:
+        a2 = angle * angle
+        scale = 0.5 - a2 / 48 + a2 * a2 / 3840
+    else:
+        scale = math.sin(angle / 2) / angle
+    x, y, z, w = v0 * scale, v1 * scale, v2 * scale, math.cos(angle / 2)
+    x2, y2, z2, w2 = x * x, y * y, z * z, w * w
+    xy, zw, xz, yw, yz, xw = x * y, z * w, x * z, y * w, y * z, x * w
+    out[0, 0], out[0, 1], out[0, 2] = x2 - y2 - z2 + w2, 2 * (xy - zw), 2 * (xz + yw)
+    out[1, 0], out[1, 1], out[1, 2] = 2 * (xy + zw), -x2 + y2 - z2 + w2, 2 * (yz - xw)
+    out[2, 0], out[2, 1], out[2, 2] = 2 * (xz - yw), 2 * (yz + xw), -x2 - y2 + z2 + w2
+
+
+@njit(cache=True)
+def _slew_one(dcm_from, dcm_to, frac, out):
+    """slew_dcm for one attitude: out = part^T dcm_from, part the fraction frac of the rotation dcm_from dcm_to^T."""
+    rel = dcm_from @ dcm_to.T
+    q = np.empty(4)
+    _quat_from_matrix(rel, q)
+    if q[3] < 0:
+        for i in range(4):
+            q[i] = -q[i]
+    ax = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2])
+    angle = 2 * math.atan2(ax, q[3])
+    if angle <= 1e-3:
+        a2 = angle * angle
+        scale = 2 + a2 / 12 + 7 * a2 * a2 / 2880
+    else:
+        scale = angle / math.sin(angle / 2.0)
+    part = np.empty((3, 3))
+    _matrix_from_rotvec(scale * q[0] * frac, scale * q[1] * frac, scale * q[2] * frac, part)
+    out[:, :] = part.T @ dcm_from
+
+
+@njit(cache=True)
+def attitude_one(t, r, sun, earth, earth_windows, imaging_windows, slew_s, sweep_rad, secondary, out):
+    """dcm_sc_from_eme (into out) and mode at epoch t: the schedule of AttitudeSchedule.tables() for one state."""
+    _science_one(r, sun, out)
+    mode = SCIENCE
+    tmp = np.empty((3, 3))
+    for w in range(earth_windows.shape[0]):
+        start, end = earth_windows[w, 0], earth_windows[w, 1]
+        if t < start - slew_s or t > end + slew_s:
+            continue
+        frac = 1.0
+        if slew_s > 0:
+            if t < start:
+                frac = 0.5 * (1 - math.cos(math.pi * (t - (start - slew_s)) / slew_s))
+            elif t > end:
+                frac = 0.5 * (1 + math.cos(math.pi * (t - end) / slew_s))
+        _earth_one(r, earth, sun, secondary, tmp)
+        if frac < 1.0:
+            cur = out.copy()
+            _slew_one(cur, tmp, frac, out)
+            mode = SLEW
+        else:
+            out[:, :] = tmp
+            mode = EARTH
+    for w in range(imaging_windows.shape[0]):
+        start, end = imaging_windows[w, 0], imaging_windows[w, 1]
+        if t < start or t > end:
+            continue
+        tau = (t - start) / (end - start)
+        angle = sweep_rad * math.sin(2 * math.pi * tau) * math.sin(math.pi * tau)
+        _matrix_from_rotvec(angle, 0.0, 0.0, tmp)  # the rock about spacecraft +X
+        cur = out.copy()
+        for i in range(3):
+            for k in range(3):
+                acc = 0.0
+                for j in range(3):
+                    acc += tmp[j, i] * cur[j, k]
+                out[i, k] = acc
+        mode = IMAGING
+    return mode
+
+
+@njit(cache=True)
+def _attitude_many(et, r, sun, earth, earth_windows, imaging_windows, slew_s, sweep_rad, secondary, dcm, mode):
+    for i in range(et.shape[0]):
+        mode[i] = attitude_one(et[i], r[i], sun[i], earth[i], earth_windows, imaging_windows, slew_s, sweep_rad,
+                               secondary, dcm[i])
+
+
+@njit(cache=True)
+def _science_many(r, sun, out):
+    for i in range(r.shape[0]):
+        _science_one(r[i], sun[i], out[i])
+
+
+@njit(cache=True)
+def _earth_many(r, earth, sun, secondary, out):
+    for i in range(r.shape[0]):
+        _earth_one(r[i], earth[i], sun[i], secondary, out[i])
+
+
+SECONDARY_CODE = {"nadir": 0, "sun": 1, "anti_sun": 2}
 
 
 @dataclass(frozen=True)
@@ -152,41 +301,21 @@ class AttitudeSchedule:
         """Attitude (N, 3, 3) at et_s (N,) for spacecraft, Sun and Earth positions about Bennu (N, 3)."""
         return self.evaluate(et_s, r_eme_m, sun_eme_m, earth_eme_m)[0]
 
+    def tables(self) -> tuple:
+        """The schedule as arrays for attitude_one: Earth windows (K, 2), imaging windows (M, 2), slew (s),
+        sweep amplitude (rad), secondary-axis code."""
+        def spans(ws):
+            return np.array([(w.start_s, w.end_s) for w in ws], dtype=float).reshape(-1, 2)
+
+        return (spans(self.earth_windows), spans(self.imaging_windows), float(self.slew_duration_s),
+                float(self.sweep_amplitude_rad), SECONDARY_CODE[self.earth_secondary])
+
     def evaluate(self, et_s, r_eme_m, sun_eme_m, earth_eme_m):
-        et_s = np.atleast_1d(np.asarray(et_s, dtype=float))
-        r_eme_m, sun_eme_m, earth_eme_m = (np.atleast_2d(x) for x in (r_eme_m, sun_eme_m, earth_eme_m))
-        dcm = science_dcm(r_eme_m, sun_eme_m)
-        mode = np.full(len(et_s), SCIENCE, dtype=np.int8)
-        slew = self.slew_duration_s
-        t_lo, t_hi = float(et_s.min()), float(et_s.max())
-        for w in self.earth_windows:
-            if w.start_s - slew > t_hi or w.end_s + slew < t_lo:
-                continue
-            sel = (et_s >= w.start_s - slew) & (et_s <= w.end_s + slew)
-            if not sel.any():
-                continue
-            t = et_s[sel]
-            frac = np.ones_like(t)
-            if slew > 0:
-                up, down = t < w.start_s, t > w.end_s
-                frac[up] = 0.5 * (1 - np.cos(math.pi * (t[up] - (w.start_s - slew)) / slew))
-                frac[down] = 0.5 * (1 + np.cos(math.pi * (t[down] - w.end_s) / slew))
-            e = earth_dcm(r_eme_m[sel], earth_eme_m[sel], sun_eme_m[sel], self.earth_secondary)
-            blend = frac < 1.0
-            out = e.copy()
-            if blend.any():
-                out[blend] = slew_dcm(dcm[sel][blend], e[blend], frac[blend])
-            dcm[sel] = out
-            mode[sel] = np.where(blend, SLEW, EARTH)
-        for w in self.imaging_windows:
-            if w.start_s > t_hi or w.end_s < t_lo:
-                continue
-            sel = (et_s >= w.start_s) & (et_s <= w.end_s)
-            if not sel.any():
-                continue
-            tau = (et_s[sel] - w.start_s) / (w.end_s - w.start_s)
-            angle = self.sweep_amplitude_rad * np.sin(2 * math.pi * tau) * np.sin(math.pi * tau)
-            rock = Rotation.from_rotvec(np.outer(angle, [1.0, 0.0, 0.0])).as_matrix()  # about spacecraft +X
-            dcm[sel] = np.einsum("nji,njk->nik", rock, dcm[sel])
-            mode[sel] = IMAGING
+        """(dcm_sc_from_eme (N, 3, 3), mode (N,)) at et_s (N,) for spacecraft, Sun and Earth about Bennu (N, 3)."""
+        et_s = np.ascontiguousarray(np.atleast_1d(np.asarray(et_s, dtype=float)))
+        r, sun, earth = (np.ascontiguousarray(np.broadcast_to(np.atleast_2d(np.asarray(x, dtype=float)), (len(et_s), 3)))
+                         for x in (r_eme_m, sun_eme_m, earth_eme_m))
+        dcm = np.empty((len(et_s), 3, 3))
+        mode = np.empty(len(et_s), dtype=np.int8)
+        _attitude_many(et_s, r, sun, earth, *self.tables(), dcm, mode)
         return dcm, mode

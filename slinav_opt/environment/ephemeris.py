@@ -15,6 +15,7 @@ from functools import cached_property
 
 import numpy as np
 import spiceypy as sp
+from numba import njit
 from scipy.interpolate import CubicHermiteSpline
 
 from ..core import frames
@@ -116,12 +117,36 @@ class Sampled:
         self._check(x_s)
         return self._spline(x_s, 1)
 
+    def table(self) -> tuple[np.ndarray, np.ndarray]:
+        """(breakpoints (n,), coefficients (4, n - 1, 3)) of the position spline in offsets from t_ref: what
+        hermite_row evaluates, to the bit as pos_rel does."""
+        return np.ascontiguousarray(self._spline.x), np.ascontiguousarray(self._spline.c)
+
     def _check(self, x_s):
         lo, hi = np.min(x_s), np.max(x_s)
         span = self.et_s[-1] - self.t_ref
         if lo < -1e-6 or hi > span + 1e-6:
             raise EphemerisError(f"time {lo + self.t_ref:.1f}..{hi + self.t_ref:.1f} outside the sampled span "
                                  f"{self.et_s[0]:.1f}..{self.et_s[-1]:.1f}")
+
+
+@njit(cache=True)
+def hermite_row(x_s, breaks, coeffs, out):
+    """A Sampled.table() spline at one offset x_s into out (3,): SciPy's PPoly interval search and power sum, so the
+    same numbers as Sampled.pos_rel without its per-call work (the truth asks once per stage). No bounds check:
+    the caller checks the span once."""
+    n = breaks.shape[0]
+    i = np.searchsorted(breaks, x_s, side="right") - 1
+    i = min(max(i, 0), n - 2)
+    s = x_s - breaks[i]
+    k = coeffs.shape[0]
+    for j in range(3):
+        res, z = 0.0, 1.0
+        for kp in range(k):
+            res = res + coeffs[k - kp - 1, i, j] * z
+            if kp < k - 1:
+                z *= s
+        out[j] = res
 
 
 def _spice_states(target: int, et_s: np.ndarray, center: int, frame: str = "J2000") -> Sampled:
@@ -217,6 +242,11 @@ class ArcEphemeris:
 
     def earth_from_bennu(self, et_s):
         return self._earth_about_bennu.pos(et_s)
+
+    def about_bennu(self) -> tuple[Sampled, Sampled]:
+        """The Sun and the Earth about Bennu, each one sampled track (what sun_from_bennu and earth_from_bennu
+        interpolate)."""
+        return self._sun_about_bennu, self._earth_about_bennu
 
     @cached_property
     def _sun_about_bennu(self) -> Sampled:

@@ -271,13 +271,18 @@ def _rim_hit(px, py, pz, sx, sy, sz, depth_m, focal_m):
 
 
 @njit(cache=True)
+def dish_lit_row(centres, normals, sx, sy, sz, depth_m, focal_m, out):
+    """dish_lit_fraction of one source direction (sx, sy, sz) into out (K,)."""
+    for k in range(centres.shape[0]):
+        facing = normals[k, 0] * sx + normals[k, 1] * sy + normals[k, 2] * sz > 0
+        shadowed = _rim_hit(centres[k, 0], centres[k, 1], centres[k, 2], sx, sy, sz, depth_m, focal_m)
+        out[k] = 1.0 if facing and not shadowed else 0.0
+
+
+@njit(cache=True)
 def _dish_lit(centres, normals, s, depth_m, focal_m, out):
     for i in range(s.shape[0]):
-        sx, sy, sz = s[i, 0], s[i, 1], s[i, 2]
-        for k in range(centres.shape[0]):
-            facing = normals[k, 0] * sx + normals[k, 1] * sy + normals[k, 2] * sz > 0
-            shadowed = _rim_hit(centres[k, 0], centres[k, 1], centres[k, 2], sx, sy, sz, depth_m, focal_m)
-            out[i, k] = 1.0 if facing and not shadowed else 0.0
+        dish_lit_row(centres, normals, s[i, 0], s[i, 1], s[i, 2], depth_m, focal_m, out[i])
 
 
 def dish_single_bounce(centres, normals, areas, specular, s_dish, depth_m, focal_m, lit=None):
@@ -300,23 +305,28 @@ def dish_single_bounce(centres, normals, areas, specular, s_dish, depth_m, focal
 
 
 @njit(cache=True)
+def dish_bounce_row(centres, normals, weights, sx, sy, sz, lit, depth_m, focal_m, out):
+    """dish_single_bounce of one source direction, lit (K,) its lit facets, into out (3,); weights = specular * area."""
+    fx = fy = fz = 0.0
+    for k in range(centres.shape[0]):
+        nx, ny, nz = normals[k, 0], normals[k, 1], normals[k, 2]
+        cos_t = nx * sx + ny * sy + nz * sz
+        if cos_t <= 0 or lit[k] <= 0:
+            continue
+        c2 = 2 * cos_t
+        rx, ry, rz = -sx + c2 * nx, -sy + c2 * ny, -sz + c2 * nz  # reflected direction of the incoming -s
+        if _rim_hit(centres[k, 0], centres[k, 1], centres[k, 2], rx, ry, rz, depth_m, focal_m):
+            w = weights[k] * cos_t
+            fx += w * rx
+            fy += w * ry
+            fz += w * rz
+    out[0], out[1], out[2] = fx, fy, fz
+
+
+@njit(cache=True)
 def _dish_bounce(centres, normals, weights, s, lit, depth_m, focal_m, out):
     for i in range(s.shape[0]):
-        sx, sy, sz = s[i, 0], s[i, 1], s[i, 2]
-        fx = fy = fz = 0.0
-        for k in range(centres.shape[0]):
-            nx, ny, nz = normals[k, 0], normals[k, 1], normals[k, 2]
-            cos_t = nx * sx + ny * sy + nz * sz
-            if cos_t <= 0 or lit[i, k] <= 0:
-                continue
-            c2 = 2 * cos_t
-            rx, ry, rz = -sx + c2 * nx, -sy + c2 * ny, -sz + c2 * nz  # reflected direction of the incoming -s
-            if _rim_hit(centres[k, 0], centres[k, 1], centres[k, 2], rx, ry, rz, depth_m, focal_m):
-                w = weights[k] * cos_t
-                fx += w * rx
-                fy += w * ry
-                fz += w * rz
-        out[i, 0], out[i, 1], out[i, 2] = fx, fy, fz
+        dish_bounce_row(centres, normals, weights, s[i, 0], s[i, 1], s[i, 2], lit[i], depth_m, focal_m, out[i])
 
 
 # ---------------------------------------------------- albedo and IR --
@@ -352,27 +362,35 @@ def body_radiation_sources(r_eme_m, sun_unit_eme, facet_centres_eme, facet_norma
 
 
 @njit(cache=True)
+def body_light_row(r, sun, centres, normals, areas, d):
+    """Bennu's light at one position r (3,) with the Sun's unit vector sun (3,): the irradiance per unit solar flux
+    (returned) and its unit direction toward the source (into d (3,))."""
+    geom_sum = 0.0
+    dx = dy = dz = 0.0
+    for f in range(centres.shape[0]):
+        nx, ny, nz = normals[f, 0], normals[f, 1], normals[f, 2]
+        cos_sun = sun[0] * nx + sun[1] * ny + sun[2] * nz
+        if cos_sun <= 0:
+            continue
+        px, py, pz = r[0] - centres[f, 0], r[1] - centres[f, 1], r[2] - centres[f, 2]  # facet -> spacecraft
+        dist = math.sqrt(px * px + py * py + pz * pz)
+        px, py, pz = px / dist, py / dist, pz / dist
+        cos_sc = px * nx + py * ny + pz * nz
+        if cos_sc <= 0:
+            continue
+        g = cos_sc * cos_sun * areas[f] / (math.pi * dist * dist)
+        geom_sum += g
+        dx -= g * px
+        dy -= g * py
+        dz -= g * pz
+    norm = max(math.sqrt(dx * dx + dy * dy + dz * dz), 1e-300)
+    d[0], d[1], d[2] = dx / norm, dy / norm, dz / norm
+    return geom_sum
+
+
+@njit(cache=True)
 def _body_light(r, sun, centres, normals, areas, flux, albedo, e, d):
     for i in range(r.shape[0]):
-        geom_sum = 0.0
-        dx = dy = dz = 0.0
-        for f in range(centres.shape[0]):
-            nx, ny, nz = normals[f, 0], normals[f, 1], normals[f, 2]
-            cos_sun = sun[i, 0] * nx + sun[i, 1] * ny + sun[i, 2] * nz
-            if cos_sun <= 0:
-                continue
-            px, py, pz = r[i, 0] - centres[f, 0], r[i, 1] - centres[f, 1], r[i, 2] - centres[f, 2]  # facet -> spacecraft
-            dist = math.sqrt(px * px + py * py + pz * pz)
-            px, py, pz = px / dist, py / dist, pz / dist
-            cos_sc = px * nx + py * ny + pz * nz
-            if cos_sc <= 0:
-                continue
-            g = cos_sc * cos_sun * areas[f] / (math.pi * dist * dist)
-            geom_sum += g
-            dx -= g * px
-            dy -= g * py
-            dz -= g * pz
-        norm = max(math.sqrt(dx * dx + dy * dy + dz * dz), 1e-300)
+        geom_sum = body_light_row(r[i], sun[i], centres, normals, areas, d[i])
         e[i, 0] = albedo * flux[i] * geom_sum
         e[i, 1] = (1.0 - albedo) * flux[i] * geom_sum
-        d[i, 0], d[i, 1], d[i, 2] = dx / norm, dy / norm, dz / norm

@@ -241,7 +241,7 @@ def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, c
     r_eme_m = np.atleast_2d(r_eme_m)
     n = len(r_eme_m)
     out = {k: np.zeros((n, 3)) for k in ("srp", "albedo", "infrared", "thermal")}
-    facets = _sphere_facets(models.body_radius_m, models.body_facets)
+    facets = bennu_facets(models)
     ng_fn = ng_function(models.plates)
     kp = len(models.plates.areas_m2)
     for lo in range(0, n, chunk):
@@ -274,6 +274,53 @@ def ng_accelerations_sc(models: ModelSet, r_eme_m, sun_eme_m, dcm_sc_from_eme, c
                                           lit[:, k0:] if models.self_shadowing else None)
             out["srp"][sl] += f * (p / models.plates.mass_kg)[:, None]
     return out
+
+
+def geometry_width(models: ModelSet) -> int:
+    """Length of the geometry vector of state_acceleration_function: Sun (3), dcm_sc_from_eme (9, row by row), the
+    dish's lit facets (K), its bounce per pressure (3), Bennu's light per unit flux (1) and its direction (3)."""
+    return 19 + len(models.dish["centres"])
+
+
+def state_acceleration_function(models: ModelSet, gravity: ca.Function, name: str) -> ca.Function:
+    """(r_eme_m, w_rad, gm_m3ps2, geometry) -> a_eme_mps2: the total acceleration of one state.
+
+    The same force models and the same assembly as gravity plus ng_accelerations_sc (rotated to EME2000), with
+    what only numba kernels compute (the dish's lit facets and bounce, Bennu's light; the attitude) as the
+    geometry input (geometry_width): the truth's right-hand side in one compiled call.
+    """
+    k = len(models.dish["centres"])
+    r, w, gm = ca.SX.sym("r_eme_m", 3), ca.SX.sym("w_rad"), ca.SX.sym("gm_m3ps2")
+    g = ca.SX.sym("geometry", geometry_width(models))
+    sun, dcm = g[0:3], ca.reshape(g[3:12], 3, 3).T
+    lit_dish, bounce, light, d_eme = g[12:12 + k], g[12 + k:15 + k], g[15 + k], g[16 + k:19 + k]
+    a_gm, a_sh, a_sun = gravity(r, w, sun, gm)
+    plates = models.plates
+    to_sun = sun - r
+    d_sun = ca.norm_2(to_sun)
+    s_eme = to_sun / d_sun
+    s_sc = ca.mtimes(dcm, s_eme)
+    p = forces.solar_pressure_npm2(d_sun) * forces.cylindrical_shadow(r, s_eme, models.body_radius_m)
+    lit = ca.vertcat(ca.SX.ones(models.dish["first"]), lit_dish) if models.self_shadowing else None
+    srp = forces.plate_acceleration_sc(plates, s_sc, p, lit)
+    if models.single_bounce:
+        srp = srp + bounce * (p / plates.mass_kg)
+    total = srp
+    if models.albedo_enabled:
+        flux = SOLAR_FLUX_1AU_WPM2 * (AU_M / ca.norm_2(sun)) ** 2
+        per_pressure = forces.plate_acceleration_sc(plates, ca.mtimes(dcm, d_eme), 1.0, array_normal_sc=s_sc)
+        total = total + (models.albedo * flux * light / SPEED_OF_LIGHT_MPS) * per_pressure
+        total = total + ((1.0 - models.albedo) * flux * light / SPEED_OF_LIGHT_MPS) * per_pressure
+    total = total + forces.thermal_recoil_sc(plates, s_sc, p, models.thermal_recoil_fraction, lit)
+    a = a_gm + a_sh + a_sun + ca.mtimes(dcm.T, total)
+    f = ca.Function(name, [r, w, gm, g], [ca.cse(a)], ["r_eme_m", "w_rad", "gm_m3ps2", "geometry"], ["a_eme_mps2"])
+    assert not f.has_free()
+    return f
+
+
+def bennu_facets(models: ModelSet) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bennu's facets (centres, normals, areas; read-only, shared) that Bennu's light of this model set sums over."""
+    return _sphere_facets(models.body_radius_m, models.body_facets)
 
 
 @lru_cache(maxsize=8)

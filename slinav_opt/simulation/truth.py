@@ -16,14 +16,14 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from ..core import compiled, interrupt
 from ..environment import dynamics, ephemeris, models
 from ..environment.attitude import EARTH, IMAGING, SCIENCE, SLEW, AttitudeSchedule
 from ..formats import spice_kernels
+from . import rhs as rhs_module
+
 
 class TruthError(RuntimeError):
     pass
@@ -106,32 +106,9 @@ def _truth_gravity(problem, et_start_s: float):
     return mdl, body, dynamics.gravity_function(mdl.gravity, body, "truth_gravity")
 
 
-def _gravity_total(grav: ca.Function) -> compiled.Evaluator:
-    """a_gm + a_sh + a_sun in one compiled call (the single-state right-hand side calls it ~2,000 times a day)."""
-    args = [ca.SX.sym(grav.name_in(i), grav.size1_in(i)) for i in range(grav.n_in())]
-    a_gm, a_sh, a_sun = grav(*args)
-    return compiled.Evaluator(compiled.compiled(ca.Function(f"{grav.name()}_total", args, [a_gm + a_sh + a_sun])))
-
-
-def _rhs_factory(grav, body, eph, mdl, schedule, gm):
-    total = _gravity_total(grav)
-
-    def ng_eme(t, r):
-        tt = np.array([t])
-        sun = eph.sun_from_bennu(tt)
-        dcm = schedule.dcm_sc_from_eme(tt, r[None], sun, eph.earth_from_bennu(tt))
-        ng = models.ng_accelerations_sc(mdl, r[None], sun, dcm)
-        total_sc = sum(ng.values())[0]
-        return dcm[0].T @ total_sc, sun[0]
-
-    def rhs(t, y):
-        interrupt.check()
-        r = y[:3]
-        a_ng, sun = ng_eme(t, r)
-        a_grav = total(r, body.w_rad(t), sun, gm)[0]
-        return np.concatenate([y[3:], a_grav + a_ng])
-
-    return rhs
+def _rhs_factory(grav, body, eph, mdl, schedule, gm, et_span_s) -> rhs_module.StateRhs:
+    """The truth's right-hand side (rhs.StateRhs) over [et_span_s[0], et_span_s[1]]."""
+    return rhs_module.StateRhs(mdl, grav, body, eph, schedule, gm, et_span_s)
 
 
 # Science pointing keeps the Sun still in the spacecraft frame: a smooth force, DOP853's ground. Slews, Earth
@@ -180,7 +157,7 @@ def simulate(problem, et_start_s: float, et_end_s: float, eph: ephemeris.ArcEphe
     n = int(round((et_end_s - et_start_s) / step)) + 1
     et = et_start_s + step * np.arange(n)
     et[-1] = min(et[-1], et_end_s)
-    rhs = _rhs_factory(grav, body, eph, mdl, schedule, gm)
+    rhs = _rhs_factory(grav, body, eph, mdl, schedule, gm, (et[0], et[-1]))
     rhs(et[0], y0)  # compiles (or loads) what it evaluates first: from here on every step checks for interrupts
     t_setup = time.perf_counter() - t_wall
     if progress:
