@@ -97,6 +97,38 @@ def test_a_function_seen_before_loads_without_generating_its_code(tmp_path, monk
         generated.clear()
 
 
+def test_a_function_known_by_its_content_loads_without_being_built(tmp_path, monkeypatch):
+    """compiled_for: a later process with the same content key loads the library without calling build (same
+    numbers, to the bit); another content key, or a damaged index, builds and compiles as usual."""
+    monkeypatch.setenv("SLINAV_CACHE", str(tmp_path / "cache"))
+    if compiled._compiler() is None:
+        pytest.skip("no C compiler")
+    x, p = np.array([0.3, -1.2, 2.0]), np.array([0.7, 0.1])
+    ref = [np.asarray(r) for r in _function()(x, p)]
+    builds = []
+
+    def build():
+        builds.append(1)
+        return _function()
+
+    _fresh_process(monkeypatch)
+    first = compiled.compiled_for("indexed", "a" * 20, build)
+    assert builds == [1] and first.is_a("External")
+    _fresh_process(monkeypatch)
+    again = compiled.compiled_for("indexed", "a" * 20, build)
+    assert builds == [1] and again.is_a("External")
+    for r, g in zip(ref, again(x, p)):
+        assert np.array_equal(np.asarray(g), r)
+    _fresh_process(monkeypatch)
+    compiled.compiled_for("indexed", "b" * 20, build)
+    assert builds == [1, 1]
+    (index,) = (tmp_path / "cache" / "compiled").glob("indexed-sc" + "a" * 20 + ".key")
+    index.write_text("\xff garbage")
+    _fresh_process(monkeypatch)
+    out = compiled.compiled_for("indexed", "a" * 20, build)
+    assert builds == [1, 1, 1] and out.is_a("External") and len(index.read_text()) == 20
+
+
 def test_precompile_builds_the_libraries_the_od_problem_then_loads(tmp_path, monkeypatch, problem_a):
     """odproblem.precompile (run in another process while a cold run's truth propagates) makes the very Functions
     build() and linearizers() make: afterwards the OD problem compiles neither the reference's accumulated step

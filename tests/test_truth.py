@@ -88,9 +88,7 @@ def test_truth_integration_error_against_a_tight_reference(truth_a_14h, problem_
     phases = tr.schedule.phases(tr.et_s[0], tr.et_s[-1])
     i = [m for _, _, m in phases].index(attitude.SLEW)
     slew, earth = phases[i], phases[i + 1]
-    mdl, body, grav = truth._truth_gravity(problem_a, tr.et_s[0])
-    rhs = truth._rhs_factory(grav, body, tr.eph, mdl, tr.schedule, problem_a.bennu.gm_m3ps2,
-                               (tr.et_s[0], tr.et_s[-1]))
+    rhs = truth.state_rhs(problem_a, tr.eph, tr.schedule, tr.et_s[0], (tr.et_s[0], tr.et_s[-1]))
     k = np.searchsorted(tr.et_s, slew[0]) - 1
     y0 = np.r_[tr.r_eme_m[k], tr.v_eme_mps[k]]
     grid = np.r_[tr.et_s[k], slew[0], slew[1], earth[0] + 3600.0]
@@ -192,12 +190,14 @@ def test_state_rhs_is_the_batch_models_for_one_state(truth_a_14h, problem_a):
     import dataclasses
 
     tr = truth_a_14h
-    mdl, body, grav = truth._truth_gravity(problem_a, tr.et_s[0])
+    mdl = models.truth_models(problem_a)
+    body = dynamics.BodyFrame.from_config(problem_a.bennu, tr.et_s[0])
+    grav = dynamics.gravity_function(mdl.gravity, body)
     gm = problem_a.bennu.gm_m3ps2
     sweep = attitude.Window(tr.et_s[0] + 600.0, tr.et_s[0] + 600.0 + problem_a.attitude.imaging_sweep_duration_s)
     modes = set()
     for schedule in (tr.schedule, dataclasses.replace(tr.schedule, imaging_windows=[sweep])):
-        rhs = truth._rhs_factory(grav, body, tr.eph, mdl, schedule, gm, (tr.et_s[0], tr.et_s[-1]))
+        rhs = truth.state_rhs(problem_a, tr.eph, schedule, tr.et_s[0], (tr.et_s[0], tr.et_s[-1]))
         for i in range(0, len(tr.et_s), 23):
             t, r = tr.et_s[i], tr.r_eme_m[i]
             sun, earth = tr.eph.sun_from_bennu(t), tr.eph.earth_from_bennu(t)

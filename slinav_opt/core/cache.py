@@ -73,6 +73,11 @@ TRUTH_PACKAGES = ("core", "config", "environment", "measurements", "simulation")
 _CODE: list[str] = []
 
 
+def code_digest() -> str:
+    """Hash of the code of the packages a truth world is computed by (what any truth-side product depends on)."""
+    return _code_digest()
+
+
 def _code_digest() -> str:
     """Hash of every module of the packages a truth world is computed by: a changed model never reads a stale
     cache (no hand-kept list of files to forget one from)."""

@@ -85,6 +85,27 @@ def compiled(fn: ca.Function) -> ca.Function:
     return fn if ext is None else _remember(out_dir, fn.name(), serial, key, ext)
 
 
+def compiled_for(name: str, content: str, build) -> ca.Function:
+    """compiled(build()) without calling build when a library of the same content was compiled before.
+
+    content: a key the caller derives from everything the Function is made of (its data and the code that builds
+    it). Building the truth's symbolic model (a 16x16 field, a few hundred plates) costs more than loading its
+    library; a small index file ``<name>-sc<content>.key`` maps the content to the library's code key, checked by
+    its seal like any other (damaged or missing: build() and compile as usual).
+    """
+    folder = cache.default_dir()
+    if _compiler() is None or folder is None:
+        return build()
+    out_dir = Path(folder) / "compiled"
+    serial = "c" + content
+    known = _known_library(out_dir, name, serial)
+    if known is not None:
+        return known
+    ext = compiled(build())
+    key = next((k for k, f in _LOADED.items() if f is ext), None)
+    return ext if key is None else _remember(out_dir, name, serial, key, ext)
+
+
 def _load(name: str, lib: Path, key: str, warn: bool = True) -> ca.Function | None:
     try:
         ext = ca.external(name, str(lib))
@@ -110,6 +131,7 @@ def _serial_key(fn: ca.Function) -> str | None:
 
 
 def _index_path(out_dir: Path, name: str, serial: str) -> Path:
+    """Index of a serialized Function (``-s<hash>``) or of a caller's content key (``-sc<key>``)."""
     return out_dir / f"{name}-s{serial}.key"
 
 

@@ -8,6 +8,8 @@ gravity-field file named in the problem.
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import math
 import threading
 from dataclasses import dataclass
@@ -283,7 +285,8 @@ def geometry_width(models: ModelSet) -> int:
 
 
 def state_acceleration_function(models: ModelSet, gravity: ca.Function, name: str) -> ca.Function:
-    """(r_eme_m, w_rad, gm_m3ps2, geometry) -> a_eme_mps2: the total acceleration of one state.
+    """(r_eme_m, w_rad, gm_m3ps2, geometry) -> (a_eme_mps2, gm, sh, third_body, srp, albedo, infrared, thermal):
+    the total acceleration of one state and its parts, all EME2000.
 
     The same force models and the same assembly as gravity plus ng_accelerations_sc (rotated to EME2000), with
     what only numba kernels compute (the dish's lit facets and bounce, Bennu's light; the attitude) as the
@@ -306,16 +309,51 @@ def state_acceleration_function(models: ModelSet, gravity: ca.Function, name: st
     if models.single_bounce:
         srp = srp + bounce * (p / plates.mass_kg)
     total = srp
+    albedo = infrared = ca.SX.zeros(3)
     if models.albedo_enabled:
         flux = SOLAR_FLUX_1AU_WPM2 * (AU_M / ca.norm_2(sun)) ** 2
         per_pressure = forces.plate_acceleration_sc(plates, ca.mtimes(dcm, d_eme), 1.0, array_normal_sc=s_sc)
-        total = total + (models.albedo * flux * light / SPEED_OF_LIGHT_MPS) * per_pressure
-        total = total + ((1.0 - models.albedo) * flux * light / SPEED_OF_LIGHT_MPS) * per_pressure
-    total = total + forces.thermal_recoil_sc(plates, s_sc, p, models.thermal_recoil_fraction, lit)
+        albedo = (models.albedo * flux * light / SPEED_OF_LIGHT_MPS) * per_pressure
+        infrared = ((1.0 - models.albedo) * flux * light / SPEED_OF_LIGHT_MPS) * per_pressure
+        total = total + albedo + infrared
+    thermal = forces.thermal_recoil_sc(plates, s_sc, p, models.thermal_recoil_fraction, lit)
+    total = total + thermal
     a = a_gm + a_sh + a_sun + ca.mtimes(dcm.T, total)
-    f = ca.Function(name, [r, w, gm, g], [ca.cse(a)], ["r_eme_m", "w_rad", "gm_m3ps2", "geometry"], ["a_eme_mps2"])
+    parts = {"gm": a_gm, "sh": a_sh, "third_body": a_sun, "srp": srp, "albedo": albedo, "infrared": infrared,
+             "thermal": thermal}
+    parts.update({k: ca.mtimes(dcm.T, parts[k]) for k in NG_PARTS})
+    f = ca.Function(name, [r, w, gm, g], ca.cse([a, *parts.values()]), ["r_eme_m", "w_rad", "gm_m3ps2", "geometry"],
+                    ["a_eme_mps2", *parts])
     assert not f.has_free()
     return f
+
+
+NG_PARTS = ("srp", "albedo", "infrared", "thermal")
+
+
+def content_digest(models: ModelSet, *more) -> str:
+    """Hash of a model set's data (field, plates, dish, Bennu's facets, switches) and of anything more given: with
+    the truth code's hash, what a compiled function of it is made of."""
+    h = hashlib.sha256()
+
+    def add(v):
+        if isinstance(v, np.ndarray):
+            h.update(str(v.dtype).encode() + str(v.shape).encode() + np.ascontiguousarray(v).tobytes())
+        elif isinstance(v, dict):
+            for k in sorted(v):
+                h.update(str(k).encode())
+                add(v[k])
+        elif dataclasses.is_dataclass(v):
+            for f in dataclasses.fields(v):
+                h.update(f.name.encode())
+                add(getattr(v, f.name))
+        else:
+            h.update(repr(v).encode())
+
+    add(models)
+    for v in more:
+        add(v)
+    return h.hexdigest()[:20]
 
 
 def bennu_facets(models: ModelSet) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

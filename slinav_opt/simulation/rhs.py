@@ -11,11 +11,12 @@ from __future__ import annotations
 
 import math
 
+import casadi as ca
 import numpy as np
 from numba import njit
 
-from ..core import compiled, interrupt
-from ..environment import models
+from ..core import cache, compiled, interrupt
+from ..environment import dynamics, models
 from ..environment.attitude import attitude_one
 from ..environment.ephemeris import EphemerisError, hermite_row
 from ..environment.forces import body_light_row, dish_bounce_row, dish_lit_row
@@ -23,18 +24,26 @@ from ..environment.forces import body_light_row, dish_bounce_row, dish_lit_row
 
 @njit(cache=True)
 def _geometry(t, x_rel, r, sun_x, sun_c, earth_x, earth_c, earth_windows, imaging_windows, slew_s, sweep_rad,
-              secondary, dish_c, dish_n, dish_w, depth_m, focal_m, dish_on, body_c, body_n, body_a, light_on, g):
-    """The geometry vector (models.geometry_width) of epoch t (x_rel: its offset from the ephemeris' t_ref)."""
+              secondary, dish_c, dish_n, dish_w, depth_m, focal_m, dish_on, body_c, body_n, body_a, light_on,
+              attitude_given, g):
+    """The geometry vector g (models.geometry_width) of epoch t (x_rel: its offset from the ephemeris' t_ref);
+    returns the attitude mode. attitude_given: g[3:12] holds the attitude already (a CK's), else the schedule's."""
     k = dish_c.shape[0]
     sun = g[0:3]
     hermite_row(x_rel, sun_x, sun_c, sun)
-    earth = np.empty(3)
-    hermite_row(x_rel, earth_x, earth_c, earth)
     dcm = np.empty((3, 3))
-    attitude_one(t, r, sun, earth, earth_windows, imaging_windows, slew_s, sweep_rad, secondary, dcm)
-    for i in range(3):
-        for j in range(3):
-            g[3 + 3 * i + j] = dcm[i, j]
+    mode = 0
+    if attitude_given:
+        for i in range(3):
+            for j in range(3):
+                dcm[i, j] = g[3 + 3 * i + j]
+    else:
+        earth = np.empty(3)
+        hermite_row(x_rel, earth_x, earth_c, earth)
+        mode = attitude_one(t, r, sun, earth, earth_windows, imaging_windows, slew_s, sweep_rad, secondary, dcm)
+        for i in range(3):
+            for j in range(3):
+                g[3 + 3 * i + j] = dcm[i, j]
     tx, ty, tz = sun[0] - r[0], sun[1] - r[1], sun[2] - r[2]
     d = math.sqrt(tx * tx + ty * ty + tz * tz)
     tx, ty, tz = tx / d, ty / d, tz / d
@@ -59,15 +68,31 @@ def _geometry(t, x_rel, r, sun_x, sun_c, earth_x, earth_c, earth_windows, imagin
     else:
         g[15 + k] = 0.0
         d_eme[0], d_eme[1], d_eme[2] = 1.0, 0.0, 0.0
+    return mode
+
+
+@njit(cache=True)
+def _geometry_many(t, x_rel, r, sun_x, sun_c, earth_x, earth_c, earth_windows, imaging_windows, slew_s, sweep_rad,
+                   secondary, dish_c, dish_n, dish_w, depth_m, focal_m, dish_on, body_c, body_n, body_a, light_on,
+                   attitude_given, g, mode):
+    for i in range(t.shape[0]):
+        mode[i] = _geometry(t[i], x_rel[i], r[i], sun_x, sun_c, earth_x, earth_c, earth_windows, imaging_windows,
+                            slew_s, sweep_rad, secondary, dish_c, dish_n, dish_w, depth_m, focal_m, dish_on, body_c,
+                            body_n, body_a, light_on, attitude_given, g[i])
+
+
+_NO_WINDOWS = np.zeros((0, 2))
 
 
 class StateRhs:
-    """dy/dt of y = [r_eme_m, v_eme_mps] under the truth model set: a callable for scipy's solve_ivp.
+    """dy/dt of y = [r_eme_m, v_eme_mps] under a model set (a callable for scipy's solve_ivp), and the
+    accelerations along a trajectory (record).
 
-    Valid inside the ephemeris' sampled span (checked for the span asked at construction).
+    Valid inside the ephemeris' sampled span (checked for the span asked at construction). Without a schedule
+    the attitude is given to record (a CK's); the right-hand side needs one.
     """
 
-    def __init__(self, mdl: models.ModelSet, gravity, body, eph, schedule, gm_m3ps2: float, et_span_s):
+    def __init__(self, mdl: models.ModelSet, body, eph, schedule, gm_m3ps2: float, et_span_s):
         sun, earth = eph.about_bennu()
         self._t_ref = sun.t_ref
         for et in et_span_s:
@@ -76,29 +101,48 @@ class StateRhs:
             raise EphemerisError("the Sun and the Earth are sampled on different grids")
         dish = mdl.dish
         first = dish["first"]
-        dish_on = mdl.self_shadowing or mdl.single_bounce
         weights = np.ascontiguousarray(mdl.plates.specular[first:] * mdl.plates.areas_m2[first:])
-        facets = models.bennu_facets(mdl)
-        self._tables = (*sun.table(), *earth.table(), *schedule.tables(),
+        attitude = schedule.tables() if schedule is not None else (_NO_WINDOWS, _NO_WINDOWS, 0.0, 0.0, 0)
+        self.schedule = schedule
+        self._tables = (*sun.table(), *earth.table(), *attitude,
                         np.ascontiguousarray(dish["centres"], dtype=float),
                         np.ascontiguousarray(dish["normals"], dtype=float), weights, float(dish["depth_m"]),
-                        float(dish["focal_m"]), dish_on, *(np.ascontiguousarray(a) for a in facets),
-                        bool(mdl.albedo_enabled))
-        self._g = np.zeros(models.geometry_width(mdl))
-        fn = models.state_acceleration_function(mdl, gravity, f"{gravity.name()}_state")
-        self._acc = compiled.Evaluator(compiled.compiled(fn))
-        self._body, self._gm = body, float(gm_m3ps2)
-        self.evaluations = 0
+                        float(dish["focal_m"]), mdl.self_shadowing or mdl.single_bounce,
+                        *(np.ascontiguousarray(a) for a in models.bennu_facets(mdl)), bool(mdl.albedo_enabled))
+        self._width = models.geometry_width(mdl)
+        self._g = np.zeros(self._width)
+        name = f"{mdl.name}_state_acceleration"
+        content = models.content_digest(mdl, body, name, cache.code_digest(), ca.__version__)
+        self._fn = compiled.compiled_for(name, content, lambda: models.state_acceleration_function(
+            mdl, dynamics.gravity_function(mdl.gravity, body, f"{mdl.name}_gravity"), name))
+        self._acc = compiled.Evaluator(self._fn)
+        self.models, self._body, self._gm = mdl, body, float(gm_m3ps2)
 
     def acceleration(self, t: float, r) -> np.ndarray:
         r = np.ascontiguousarray(r, dtype=float)
-        _geometry(t, t - self._t_ref, r, *self._tables, self._g)
+        _geometry(t, t - self._t_ref, r, *self._tables, False, self._g)
         return self._acc(r, self._body.w_rad(t), self._gm, self._g)[0]
 
     def __call__(self, t, y):
         interrupt.check()
-        self.evaluations += 1
         out = np.empty(6)
         out[:3] = y[3:]
         out[3:] = self.acceleration(t, y[:3])
         return out
+
+    def record(self, et_s, r_eme_m, dcm_sc_from_eme=None) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
+        """Accelerations (EME2000, (N, 3) each: gm, sh, third_body, srp, albedo, infrared, thermal), attitude
+        (N, 3, 3) and mode (N,) along a trajectory: the very arithmetic of the right-hand side."""
+        et = np.ascontiguousarray(et_s, dtype=float)
+        r = np.ascontiguousarray(r_eme_m, dtype=float)
+        g = np.zeros((len(et), self._width))
+        given = dcm_sc_from_eme is not None
+        if given:
+            g[:, 3:12] = np.reshape(dcm_sc_from_eme, (-1, 9))
+        elif self.schedule is None:
+            raise ValueError("record needs the attitude when the right-hand side has no schedule")
+        mode = np.zeros(len(et), dtype=np.int8)
+        _geometry_many(et, et - self._t_ref, r, *self._tables, given, g, mode)
+        out = compiled.Bulk(self._fn.map(len(et)))(r.T, self._body.w_rad(et)[None, :], self._gm, g.T)
+        names = [self._fn.name_out(i) for i in range(1, self._fn.n_out())]
+        return {k: a.T.copy() for k, a in zip(names, out[1:])}, g[:, 3:12].reshape(-1, 3, 3).copy(), mode

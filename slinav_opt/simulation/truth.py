@@ -99,16 +99,15 @@ def ck_attitude(et_s) -> np.ndarray:
         raise TruthError(str(exc)) from None
 
 
-def _truth_gravity(problem, et_start_s: float):
-    """The truth model set, Bennu's rotation from the arc start, and the truth gravity Function."""
-    mdl = models.truth_models(problem)
-    body = dynamics.BodyFrame.from_config(problem.bennu, et_start_s)
-    return mdl, body, dynamics.gravity_function(mdl.gravity, body, "truth_gravity")
+def _truth_models(problem, et_start_s: float):
+    """The truth model set and Bennu's rotation from the arc start."""
+    return models.truth_models(problem), dynamics.BodyFrame.from_config(problem.bennu, et_start_s)
 
 
-def _rhs_factory(grav, body, eph, mdl, schedule, gm, et_span_s) -> rhs_module.StateRhs:
-    """The truth's right-hand side (rhs.StateRhs) over [et_span_s[0], et_span_s[1]]."""
-    return rhs_module.StateRhs(mdl, grav, body, eph, schedule, gm, et_span_s)
+def state_rhs(problem, eph, schedule, et_start_s: float, et_span_s) -> rhs_module.StateRhs:
+    """The truth's right-hand side (and accelerations recorder) of a problem over et_span_s."""
+    mdl, body = _truth_models(problem, et_start_s)
+    return rhs_module.StateRhs(mdl, body, eph, schedule, problem.bennu.gm_m3ps2, et_span_s)
 
 
 # Science pointing keeps the Sun still in the spacecraft frame: a smooth force, DOP853's ground. Slews, Earth
@@ -148,7 +147,6 @@ def simulate(problem, et_start_s: float, et_end_s: float, eph: ephemeris.ArcEphe
     """Propagate the truth over [et_start_s, et_end_s] and record it on the arc grid."""
     t_wall = time.perf_counter()
     eph = eph or ephemeris.build_arc_ephemeris(problem, et_start_s, et_end_s)
-    mdl, body, grav = _truth_gravity(problem, et_start_s)
     schedule = AttitudeSchedule.from_config(problem.attitude, et_start_s, et_end_s)
     gm = problem.bennu.gm_m3ps2
     y0 = terminator_orbit_state(problem.orbit.radius_m, gm, eph.sun_from_bennu(et_start_s),
@@ -157,29 +155,17 @@ def simulate(problem, et_start_s: float, et_end_s: float, eph: ephemeris.ArcEphe
     n = int(round((et_end_s - et_start_s) / step)) + 1
     et = et_start_s + step * np.arange(n)
     et[-1] = min(et[-1], et_end_s)
-    rhs = _rhs_factory(grav, body, eph, mdl, schedule, gm, (et[0], et[-1]))
+    rhs = state_rhs(problem, eph, schedule, et_start_s, (et[0], et[-1]))
     rhs(et[0], y0)  # compiles (or loads) what it evaluates first: from here on every step checks for interrupts
     t_setup = time.perf_counter() - t_wall
     if progress:
         progress(f"propagating truth over {(et_end_s - et_start_s) / 86400:.2f} days (rtol {problem.truth.rtol:g})")
     states, nfev = _propagate(rhs, y0, et, schedule.phases(et[0], et[-1]), problem.truth.rtol)
     r, v = states[:, :3].copy(), states[:, 3:].copy()
-    sun = eph.sun_from_bennu(et)
-    dcm, mode = schedule.evaluate(et, r, sun, eph.earth_from_bennu(et))
-    acc = _record_accelerations(grav, body, mdl, et, r, sun, dcm, gm)
+    acc, dcm, mode = rhs.record(et, r)
     stats = {"rhs_evaluations": nfev, "propagation_s": time.perf_counter() - t_wall, "setup_s": t_setup,
              "pid": os.getpid()}  # setup: model sets and their compiled code; pid: which process propagated it
-    return Truth(et, r, v, dcm, mode, acc, eph, mdl, schedule, stats)
-
-
-def _record_accelerations(grav, body, mdl, et, r, sun, dcm, gm) -> dict[str, np.ndarray]:
-    g = grav.map(len(et))
-    a_gm, a_sh, a_sun = (np.asarray(x).T for x in g(r.T, body.w_rad(et)[None, :], sun.T, gm))
-    ng = models.ng_accelerations_sc(mdl, r, sun, dcm)
-    acc = {"gm": a_gm, "sh": a_sh, "third_body": a_sun}
-    for k, a_sc in ng.items():
-        acc[k] = np.einsum("nji,nj->ni", dcm, a_sc)
-    return acc
+    return Truth(et, r, v, dcm, mode, acc, eph, rhs.models, schedule, stats)
 
 
 # ------------------------------------------------------------- kernels --
@@ -206,9 +192,7 @@ def read_kernels(problem, spk_path, ck_path, sclk_path, et_start_s: float, et_en
         states = spice_kernels.spacecraft_states_m(et)
     except spice_kernels.KernelCoverageError as exc:
         raise TruthError(str(exc)) from None
-    dcm = ck_attitude(et)
-    mdl, body, grav = _truth_gravity(problem, et_start_s)
-    sun = eph.sun_from_bennu(et)
-    acc = _record_accelerations(grav, body, mdl, et, states[:, :3], sun, dcm, problem.bennu.gm_m3ps2)
-    return Truth(et, states[:, :3], states[:, 3:], dcm, np.zeros(len(et), dtype=np.int8), acc, eph, mdl, None,
+    rhs = state_rhs(problem, eph, None, et_start_s, (et[0], et[-1]))
+    acc, dcm, _ = rhs.record(et, states[:, :3], ck_attitude(et))
+    return Truth(et, states[:, :3], states[:, 3:], dcm, np.zeros(len(et), dtype=np.int8), acc, eph, rhs.models, None,
                  {}, (str(sclk_path), str(ck_path)))
