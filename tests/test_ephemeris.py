@@ -88,3 +88,17 @@ def test_hermite_row_is_the_spline_to_the_bit(eph_a):
         for i, xi in enumerate(x):
             ephemeris.hermite_row(xi, breaks, coeffs, out)
             np.testing.assert_array_equal(out, want[i])
+
+
+def test_many_epoch_spice_calls_are_spiceypys_to_the_bit_and_raise_as_it_does(eph_a):
+    from slinav_opt.core import spice
+
+    et = eph_a.et_start_s + 3600.0 * np.arange(5)
+    want = np.array([sp.spkgeo(399, float(t), "J2000", 0)[0] for t in et])
+    np.testing.assert_array_equal(spice.spkgeo_many(399, et, "J2000", 0), want)
+    want = np.array([sp.sxform("ITRF93", "J2000", float(t)) for t in et])
+    np.testing.assert_array_equal(spice.sxform_many("ITRF93", "J2000", et), want)
+    with pytest.raises(sp.utils.exceptions.SpiceyError):
+        spice.spkgeo_many(-999999, et, "J2000", 0)  # no ephemeris for this body
+    assert not sp.failed()  # the error state is reset: the next call works
+    np.testing.assert_array_equal(spice.spkgeo_many(399, et[:1], "J2000", 0)[0], sp.spkgeo(399, float(et[0]), "J2000", 0)[0])

@@ -88,3 +88,35 @@ def _utc_second_grid(et_start_s: float, et_end_s: float, step_s: float) -> np.nd
             return np.array(out)
         out.append(et)
         k += 1
+
+
+def spkgeo_many(target: int, et_s, frame: str, observer: int) -> np.ndarray:
+    """States (N, 6; km, km/s) of sp.spkgeo over many epochs, to the bit, calling CSPICE straight through its ctypes
+    binding: spiceypy's per-call wrapping costs more than the lookup (an arc's ephemerides are ~20,000 of them).
+    Any SPICE error is raised as spiceypy raises it (the first epoch is asked again through spiceypy)."""
+    import ctypes
+
+    lib = sp.libspice
+    state, lt = (ctypes.c_double * 6)(), ctypes.c_double()
+    view, lt_ref, ref = np.frombuffer(state), ctypes.byref(lt), frame.encode()
+    out = np.empty((len(et_s), 6))
+    for i, et in enumerate(np.asarray(et_s, dtype=float).tolist()):
+        lib.spkgeo_c(target, et, ref, observer, state, lt_ref)
+        out[i] = view
+    if lib.failed_c():
+        sp.spkgeo(target, float(et_s[0]), frame, observer)  # raises the pending error, and resets it
+    return out
+
+
+def sxform_many(frame_from: str, frame_to: str, et_s) -> np.ndarray:
+    """State transformations (N, 6, 6) of sp.sxform over many epochs, to the bit, as spkgeo_many calls CSPICE."""
+    lib = sp.libspice
+    xform = (sp.libspice.sxform_c.argtypes[3])()
+    view, a, b = np.frombuffer(xform).reshape(6, 6), frame_from.encode(), frame_to.encode()
+    out = np.empty((len(et_s), 6, 6))
+    for i, et in enumerate(np.asarray(et_s, dtype=float).tolist()):
+        lib.sxform_c(a, b, et, xform)
+        out[i] = view
+    if lib.failed_c():
+        sp.sxform(frame_from, frame_to, float(et_s[0]))
+    return out

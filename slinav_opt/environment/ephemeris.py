@@ -20,7 +20,8 @@ from scipy.interpolate import CubicHermiteSpline
 
 from ..core import frames
 from ..core.spice import (  # noqa: F401  (time and kernels, also reached through this module by the rooms above)
-    EphemerisError, et_from_utc, load_kernels, standard_kernels, utc_from_et, utc_second_grid)
+    EphemerisError, et_from_utc, load_kernels, spkgeo_many, standard_kernels, sxform_many, utc_from_et,
+    utc_second_grid)
 from ..core.constants import AU_M, GM_SUN_M3PS2, NAIF_BENNU, NAIF_EARTH, NAIF_SSB, NAIF_SUN
 
 # DE440 GM of the planetary-system barycentres, m^3/s^2 (Park et al. 2021, gm_de440.tpc)
@@ -151,7 +152,7 @@ def hermite_row(x_s, breaks, coeffs, out):
 
 def _spice_states(target: int, et_s: np.ndarray, center: int, frame: str = "J2000") -> Sampled:
     try:
-        states = np.array([sp.spkgeo(target, float(t), frame, center)[0] for t in et_s]) * 1e3
+        states = spkgeo_many(target, et_s, frame, center) * 1e3
     except sp.utils.exceptions.SpiceyError as exc:
         raise EphemerisError(f"SPICE cannot give body {target} about {center}: {exc.short}") from None
     return Sampled(et_s, states[:, :3], states[:, 3:])
@@ -207,7 +208,10 @@ class StationTrack:
 def station_tracks(stations, et_s: np.ndarray) -> dict[str, StationTrack]:
     """Station positions in EME2000 from ITRF93 coordinates and the EOP kernel."""
     load_kernels()
-    xforms = np.array([sp.sxform("ITRF93", "J2000", float(t)) for t in et_s])
+    try:
+        xforms = sxform_many("ITRF93", "J2000", et_s)
+    except sp.utils.exceptions.SpiceyError as exc:
+        raise EphemerisError(f"SPICE cannot rotate ITRF93 to J2000: {exc.short}") from None
     tracks = {}
     for st in stations:
         r_itrf = np.array(st.itrf93_m)
