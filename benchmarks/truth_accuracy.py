@@ -3,7 +3,7 @@
     python benchmarks/truth_accuracy.py [--days 1] [--json FILE]
 
 Orbit A from its arc start. The reference integrates the same right-hand side
-phase by phase with DOP853 at rtol = atol = 1e-13 (about 37,500 evaluations per
+phase by phase with DOP853 at rtol = atol = 1e-13 (about 34,000 evaluations per
 day); beside it, the truth's own scheme (truth.METHOD_BY_MODE / ATOL_BY_MODE)
 and one DOP853 call over the whole arc at the truth's rtol (the former scheme).
 Prints right-hand-side evaluations, wall time and the largest position

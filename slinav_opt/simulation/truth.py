@@ -115,7 +115,7 @@ def state_rhs(problem, eph, schedule, et_start_s: float, et_span_s) -> rhs_modul
 # small jumps in the force, at each of which DOP853 rejects 12-stage steps. RK45 steps over them with far fewer
 # evaluations; a jump costs a velocity error of the order of the velocity tolerance, hence its tighter one there.
 # One day of Orbit A against DOP853 at rtol = atol = 1e-13 (benchmarks/truth_accuracy.py): one DOP853 call over
-# the day 5,198 evaluations and 0.090 mm; these phases 2,624 evaluations and 0.083 mm (tests/test_truth.py
+# the day 4,193 evaluations and 4.7 mm; these phases 2,324 evaluations and 0.035 mm (tests/test_truth.py
 # checks a slew against such a reference).
 METHOD_BY_MODE = {SCIENCE: "DOP853", SLEW: "RK45", EARTH: "RK45", IMAGING: "RK45"}
 _MOVING_SUN = (1e-9,) * 3 + (3e-12,) * 3  # m, m/s
