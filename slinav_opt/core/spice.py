@@ -96,27 +96,29 @@ def spkgeo_many(target: int, et_s, frame: str, observer: int) -> np.ndarray:
     Any SPICE error is raised as spiceypy raises it (the first epoch is asked again through spiceypy)."""
     import ctypes
 
-    lib = sp.libspice
     state, lt = (ctypes.c_double * 6)(), ctypes.c_double()
-    view, lt_ref, ref = np.frombuffer(state), ctypes.byref(lt), frame.encode()
-    out = np.empty((len(et_s), 6))
-    for i, et in enumerate(np.asarray(et_s, dtype=float).tolist()):
-        lib.spkgeo_c(target, et, ref, observer, state, lt_ref)
-        out[i] = view
-    if lib.failed_c():
+    ref, lt_ref = frame.encode(), ctypes.byref(lt)
+    out = _each_epoch(et_s, lambda et: sp.libspice.spkgeo_c(target, et, ref, observer, state, lt_ref), state, (6,))
+    if sp.libspice.failed_c():
         sp.spkgeo(target, float(et_s[0]), frame, observer)  # raises the pending error, and resets it
     return out
 
 
 def sxform_many(frame_from: str, frame_to: str, et_s) -> np.ndarray:
     """State transformations (N, 6, 6) of sp.sxform over many epochs, to the bit, as spkgeo_many calls CSPICE."""
-    lib = sp.libspice
     xform = (sp.libspice.sxform_c.argtypes[3])()
-    view, a, b = np.frombuffer(xform).reshape(6, 6), frame_from.encode(), frame_to.encode()
-    out = np.empty((len(et_s), 6, 6))
-    for i, et in enumerate(np.asarray(et_s, dtype=float).tolist()):
-        lib.sxform_c(a, b, et, xform)
-        out[i] = view
-    if lib.failed_c():
+    a, b = frame_from.encode(), frame_to.encode()
+    out = _each_epoch(et_s, lambda et: sp.libspice.sxform_c(a, b, et, xform), xform, (6, 6))
+    if sp.libspice.failed_c():
         sp.sxform(frame_from, frame_to, float(et_s[0]))
+    return out
+
+
+def _each_epoch(et_s, call, result, shape) -> np.ndarray:
+    """call(et) at every epoch, each time copying the ctypes buffer `result` it fills into a row of (N, *shape)."""
+    view = np.frombuffer(result).reshape(shape)
+    out = np.empty((len(et_s), *shape))
+    for i, et in enumerate(np.asarray(et_s, dtype=float).tolist()):
+        call(et)
+        out[i] = view
     return out

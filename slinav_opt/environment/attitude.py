@@ -25,14 +25,6 @@ class Window:
     end_s: float
 
 
-def science_dcm(r_eme_m, sun_eme_m):
-    """+Z nadir, +X toward the Sun (rows = spacecraft axes in EME2000): (N, 3, 3) for (N, 3) positions."""
-    r, sun = _rows(r_eme_m), _rows(sun_eme_m)
-    out = np.empty((len(r), 3, 3))
-    _science_many(r, sun, out)
-    return out
-
-
 def earth_dcm(r_eme_m, earth_eme_m, sun_eme_m=None, secondary: str = "nadir"):
     """+X (HGA) at Earth; +Z as close to nadir (secondary 'nadir'), to the Sun ('sun') or away from it ('anti_sun')
     as that allows. With the Sun as secondary it stays in the X-Z plane: the Y-axis array gimbals see it face on."""
@@ -244,12 +236,6 @@ def _attitude_many(et, r, sun, earth, earth_windows, imaging_windows, slew_s, sw
     for i in range(et.shape[0]):
         mode[i] = attitude_one(et[i], r[i], sun[i], earth[i], earth_windows, imaging_windows, slew_s, sweep_rad,
                                secondary, dcm[i])
-
-
-@njit(cache=True)
-def _science_many(r, sun, out):
-    for i in range(r.shape[0]):
-        _science_one(r[i], sun[i], out[i])
 
 
 @njit(cache=True)

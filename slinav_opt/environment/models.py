@@ -176,18 +176,12 @@ _KEYS: dict[int, tuple] = {}
 
 def _plate_key(plates: forces.PlateModel) -> str:
     """Content of a plate model: models rebuilt for another run or profile of the same spacecraft share functions."""
-    import hashlib
-
     known = _KEYS.get(id(plates))
     if known is not None and known[0] is plates:  # the same object again (the truth asks once per state)
         return known[1]
-    h = hashlib.sha256()
-    for name in plates.__dataclass_fields__:
-        v = getattr(plates, name)
-        h.update(np.ascontiguousarray(v).tobytes() if isinstance(v, np.ndarray) else repr(v).encode())
     if len(_KEYS) > 64:
         _KEYS.clear()
-    _KEYS[id(plates)] = (plates, h.hexdigest())  # holding the object keeps its id from being reused
+    _KEYS[id(plates)] = (plates, content_digest(plates))  # holding the object keeps its id from being reused
     return _KEYS[id(plates)][1]
 
 
@@ -331,9 +325,10 @@ def state_acceleration_function(models: ModelSet, gravity: ca.Function, name: st
 NG_PARTS = ("srp", "albedo", "infrared", "thermal")
 
 
-def content_digest(models: ModelSet, *more) -> str:
-    """Hash of a model set's data (field, plates, dish, Bennu's facets, switches) and of anything more given: with
-    the truth code's hash, what a compiled function of it is made of."""
+def content_digest(*objects) -> str:
+    """Hash of the data of model objects (dataclasses, dicts and arrays, recursively: a model set's field, plates,
+    dish and switches) and of anything more given; with the truth code's hash, what a compiled function of a model
+    set is made of."""
     h = hashlib.sha256()
 
     def add(v):
@@ -350,8 +345,7 @@ def content_digest(models: ModelSet, *more) -> str:
         else:
             h.update(repr(v).encode())
 
-    add(models)
-    for v in more:
+    for v in objects:
         add(v)
     return h.hexdigest()[:20]
 

@@ -18,7 +18,7 @@ from numba import njit
 from ..core import cache, compiled, interrupt
 from ..environment import dynamics, models
 from ..environment.attitude import attitude_one
-from ..environment.ephemeris import EphemerisError, hermite_row
+from ..environment.ephemeris import hermite_row
 from ..environment.forces import body_light_row, dish_bounce_row, dish_lit_row
 
 
@@ -93,12 +93,10 @@ class StateRhs:
     """
 
     def __init__(self, mdl: models.ModelSet, body, eph, schedule, gm_m3ps2: float, et_span_s):
-        sun, earth = eph.about_bennu()
+        sun, earth = eph.about_bennu()  # on Bennu's grid both: one t_ref
         self._t_ref = sun.t_ref
         for et in et_span_s:
             sun.pos(np.array([et]))  # EphemerisError outside the sampled span, before any step
-        if sun.t_ref != earth.t_ref:
-            raise EphemerisError("the Sun and the Earth are sampled on different grids")
         dish = mdl.dish
         first = dish["first"]
         weights = np.ascontiguousarray(mdl.plates.specular[first:] * mdl.plates.areas_m2[first:])
