@@ -14,7 +14,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.core.extending import intrinsic
+
+from ..core.arrays import kernel_array
 
 SCIENCE, SLEW, EARTH, IMAGING = 0, 1, 2, 3
 
@@ -36,7 +41,7 @@ def earth_dcm(r_eme_m, earth_eme_m, sun_eme_m=None, secondary: str = "nadir"):
 
 
 def _rows(x) -> np.ndarray:
-    return np.ascontiguousarray(np.atleast_2d(np.asarray(x, dtype=float)))
+    return kernel_array(np.atleast_2d(np.asarray(x, dtype=float)))
 
 
 def earth_windows(et_start_s: float, et_end_s: float, att_cfg) -> list[Window]:
@@ -168,10 +173,29 @@ def _matrix_from_rotvec(v0, v1, v2, out):
     out[2, 0], out[2, 1], out[2, 2] = 2 * (xz - yw), 2 * (yz + xw), -x2 - y2 + z2 + w2
 
 
+@intrinsic
+def _fma(typingctx, a, b, c):
+    """a * b + c rounded once (LLVM's fma)."""
+    def codegen(context, builder, signature, args):
+        d = ir.DoubleType()
+        return builder.call(cgutils.get_or_insert_function(builder.module, ir.FunctionType(d, [d, d, d]), "llvm.fma.f64"), args)
+    return types.float64(types.float64, types.float64, types.float64), codegen
+
+
+@njit(cache=True, inline="always")
+def _dot3(a0, b0, a1, b1, a2, b2):
+    """a . b as BLAS's dgemm forms it for 3 x 3 products (fused multiply-adds in index order): the slew's DCMs stay
+    the ones SciPy's matrix products gave, without compiling numba's BLAS binding (seconds, on every install)."""
+    return _fma(a2, b2, _fma(a1, b1, a0 * b0))
+
+
 @njit(cache=True)
 def _slew_one(dcm_from, dcm_to, frac, out):
     """slew_dcm for one attitude: out = part^T dcm_from, part the fraction frac of the rotation dcm_from dcm_to^T."""
-    rel = dcm_from @ dcm_to.T
+    rel = np.empty((3, 3))
+    for i in range(3):
+        for k in range(3):
+            rel[i, k] = _dot3(dcm_from[i, 0], dcm_to[k, 0], dcm_from[i, 1], dcm_to[k, 1], dcm_from[i, 2], dcm_to[k, 2])
     q = np.empty(4)
     _quat_from_matrix(rel, q)
     if q[3] < 0:
@@ -186,7 +210,9 @@ def _slew_one(dcm_from, dcm_to, frac, out):
         scale = angle / math.sin(angle / 2.0)
     part = np.empty((3, 3))
     _matrix_from_rotvec(scale * q[0] * frac, scale * q[1] * frac, scale * q[2] * frac, part)
-    out[:, :] = part.T @ dcm_from
+    for i in range(3):
+        for k in range(3):
+            out[i, k] = _dot3(part[0, i], dcm_from[0, k], part[1, i], dcm_from[1, k], part[2, i], dcm_from[2, k])
 
 
 @njit(cache=True)
@@ -211,7 +237,9 @@ def attitude_one(t, r, sun, earth, earth_windows, imaging_windows, slew_s, sweep
             _slew_one(cur, tmp, frac, out)
             mode = SLEW
         else:
-            out[:, :] = tmp
+            for i in range(3):
+                for k in range(3):
+                    out[i, k] = tmp[i, k]
             mode = EARTH
     for w in range(imaging_windows.shape[0]):
         start, end = imaging_windows[w, 0], imaging_windows[w, 1]
@@ -245,6 +273,7 @@ def _earth_many(r, earth, sun, secondary, out):
 
 
 SECONDARY_CODE = {"nadir": 0, "sun": 1, "anti_sun": 2}
+
 
 
 @dataclass(frozen=True)
@@ -298,8 +327,8 @@ class AttitudeSchedule:
 
     def evaluate(self, et_s, r_eme_m, sun_eme_m, earth_eme_m):
         """(dcm_sc_from_eme (N, 3, 3), mode (N,)) at et_s (N,) for spacecraft, Sun and Earth about Bennu (N, 3)."""
-        et_s = np.ascontiguousarray(np.atleast_1d(np.asarray(et_s, dtype=float)))
-        r, sun, earth = (np.ascontiguousarray(np.broadcast_to(np.atleast_2d(np.asarray(x, dtype=float)), (len(et_s), 3)))
+        et_s = kernel_array(np.atleast_1d(np.asarray(et_s, dtype=float)))
+        r, sun, earth = (kernel_array(np.broadcast_to(np.atleast_2d(np.asarray(x, dtype=float)), (len(et_s), 3)))
                          for x in (r_eme_m, sun_eme_m, earth_eme_m))
         dcm = np.empty((len(et_s), 3, 3))
         mode = np.empty(len(et_s), dtype=np.int8)

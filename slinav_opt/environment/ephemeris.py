@@ -19,6 +19,7 @@ from numba import njit
 from scipy.interpolate import CubicHermiteSpline
 
 from ..core import frames
+from ..core.arrays import kernel_array
 from ..core.spice import (  # noqa: F401  (time and kernels, also reached through this module by the rooms above)
     EphemerisError, et_from_utc, load_kernels, spkgeo_many, standard_kernels, sxform_many, utc_from_et,
     utc_second_grid)
@@ -121,7 +122,7 @@ class Sampled:
     def table(self) -> tuple[np.ndarray, np.ndarray]:
         """(breakpoints (n,), coefficients (4, n - 1, 3)) of the position spline in offsets from t_ref: what
         hermite_row evaluates, to the bit as pos_rel does."""
-        return np.ascontiguousarray(self._spline.x), np.ascontiguousarray(self._spline.c)
+        return kernel_array(self._spline.x), kernel_array(self._spline.c)
 
     def _check(self, x_s):
         lo, hi = np.min(x_s), np.max(x_s)

@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit
 
 from ..core import algebra as al
+from ..core.arrays import kernel_array
 from ..core.constants import AU_M, SOLAR_FLUX_1AU_WPM2, SPEED_OF_LIGHT_MPS
 
 
@@ -253,9 +254,9 @@ def dish_lit_fraction(centres, normals, s_dish, depth_m, focal_m):
     the truth asks for one state thousands of times and for the accelerometer's
     quadrature points in one call of ~60,000.
     """
-    s = np.ascontiguousarray(np.atleast_2d(s_dish), dtype=float)
+    s = kernel_array(np.atleast_2d(s_dish))
     out = np.empty((len(s), len(centres)))
-    _dish_lit(np.ascontiguousarray(centres, dtype=float), np.ascontiguousarray(normals, dtype=float), s,
+    _dish_lit(kernel_array(centres), kernel_array(normals), s,
               float(depth_m), float(focal_m), out)
     return out
 
@@ -293,13 +294,13 @@ def dish_single_bounce(centres, normals, areas, specular, s_dish, depth_m, focal
     that light's momentum (rho_s A cos(theta) along the reflected direction);
     the second surface's own re-reflection is neglected (rho_s^2 ~ 0.17).
     """
-    s = np.ascontiguousarray(np.atleast_2d(s_dish), dtype=float)
+    s = kernel_array(np.atleast_2d(s_dish))
     if lit is None:
         lit = dish_lit_fraction(centres, normals, s, depth_m, focal_m)
     out = np.zeros((len(s), 3))
-    weights = np.ascontiguousarray(np.asarray(specular, dtype=float) * np.asarray(areas, dtype=float))
-    _dish_bounce(np.ascontiguousarray(centres, dtype=float), np.ascontiguousarray(normals, dtype=float), weights, s,
-                 np.ascontiguousarray(np.broadcast_to(lit, (len(s), len(centres))), dtype=float), float(depth_m),
+    weights = kernel_array(np.asarray(specular, dtype=float) * np.asarray(areas, dtype=float))
+    _dish_bounce(kernel_array(centres), kernel_array(normals), weights, s,
+                 kernel_array(np.broadcast_to(lit, (len(s), len(centres)))), float(depth_m),
                  float(focal_m), out)
     return out
 
@@ -351,12 +352,12 @@ def body_radiation_sources(r_eme_m, sun_unit_eme, facet_centres_eme, facet_norma
     lit dayside geometry, so they share that direction. Returns (e_albedo (N,),
     e_ir (N,), d (N, 3)); compiled (numba) over samples x facets.
     """
-    r = np.ascontiguousarray(np.atleast_2d(r_eme_m), dtype=float)  # (N, 3)
-    sun = np.ascontiguousarray(np.broadcast_to(np.atleast_2d(sun_unit_eme), r.shape), dtype=float)
-    flux = np.ascontiguousarray(np.broadcast_to(np.reshape(solar_flux_wpm2, (-1,)), (len(r),)), dtype=float)
+    r = kernel_array(np.atleast_2d(r_eme_m))  # (N, 3)
+    sun = kernel_array(np.broadcast_to(np.atleast_2d(sun_unit_eme), r.shape))
+    flux = kernel_array(np.broadcast_to(np.reshape(solar_flux_wpm2, (-1,)), (len(r),)))
     e, d = np.empty((len(r), 2)), np.empty((len(r), 3))
-    _body_light(r, sun, np.ascontiguousarray(facet_centres_eme, dtype=float),
-                np.ascontiguousarray(facet_normals_eme, dtype=float), np.ascontiguousarray(facet_areas_m2, dtype=float),
+    _body_light(r, sun, kernel_array(facet_centres_eme),
+                kernel_array(facet_normals_eme), kernel_array(facet_areas_m2),
                 flux, float(albedo), e, d)
     return e[:, 0], e[:, 1], d
 

@@ -28,6 +28,7 @@ import numpy as np
 from numba import njit
 
 from . import editing
+from ..core.arrays import kernel_array
 
 
 @dataclass
@@ -75,7 +76,7 @@ def _rows(lin, est_idx, n):
 
 def _c_est(lin, est):
     N = len(lin.A)
-    return np.ascontiguousarray(lin.C[:, :, est]) if est else np.zeros((N, 6, 0))
+    return kernel_array(lin.C[:, :, est]) if est else np.zeros((N, 6, 0))
 
 
 def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, consider=None) -> ChainResult:
@@ -99,8 +100,8 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
         P0[9:, 9:] = np.diag(prob.param_sigma[est] ** 2)
     w_next = np.zeros((N + 1, 3))
     w_next[: N] = -lin.w[:N]
-    A, B, C = np.ascontiguousarray(lin.A), np.ascontiguousarray(lin.B), _c_est(lin, est)
-    defect = np.ascontiguousarray(lin.defect)
+    A, B, C = kernel_array(lin.A), kernel_array(lin.B), _c_est(lin, est)
+    defect = kernel_array(lin.defect)
     mf, Pf, mp, Pp, nis, z, keep, K_rows, FP = _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q,
                                                         editing.chain_threshold(edit_sigma))
     used, edited = int(keep.sum()), int(len(keep) - keep.sum())
@@ -120,19 +121,6 @@ def run(lin, prob, smooth: bool = True, edit_sigma: float | None = None, conside
     ms, Ps, G = _backward(A, B, C, mf, Pf, mp, Pp, FP)
     res = ChainResult(ms, Ps, mf, Pf, nis, nis_dof, used, edited, row_keep, prefit_z, smoother_s=time.perf_counter() - t_smooth)
     return _with_consider(res, lin, consider, C, H, keep, K_rows, bounds, hp_all, G, n) if consider else res
-
-
-@njit(cache=True)
-def _transition(A, B, C, k, n):
-    F = np.zeros((n, n))
-    F[:6, :6] = A[k]
-    F[:6, 6:9] = B[k]
-    ne = n - 9
-    if ne:
-        F[:6, 9:] = C[k]
-        for j in range(ne):
-            F[9 + j, 9 + j] = 1.0
-    return F
 
 
 @njit(cache=True)
@@ -184,6 +172,16 @@ def _symmetrize(M, n):
 
 
 @njit(cache=True)
+def _put(m_to, m, P_to, P, n):
+    """m_to[:] = m and P_to[:, :] = P, as loops: numba's array assignment compiles its shape checks' messages
+    (seconds on every install)."""
+    for r in range(n):
+        m_to[r] = m[r]
+        for c in range(n):
+            P_to[r, c] = P[r, c]
+
+
+@njit(cache=True)
 def _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q, edit_sigma):
     """Kalman filter along the chain, Joseph-form updates. The transition's structure F = [[A B C], [0 0 0],
     [0 0 I]] (w fresh each interval, p constant) replaces dense products. Also returns FP[k], the first six rows of
@@ -209,8 +207,7 @@ def _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q, edit_sigma):
     nus = np.empty(dmax); wnu = np.empty(dmax); Rk = np.empty(dmax); idx = np.empty(dmax, dtype=np.int64)
     T = np.empty((n, n)); U = np.empty((n, dmax)); Y = np.empty((6, n)); m_new = np.empty(6)
     for k in range(N + 1):
-        mp[k] = m
-        Pp[k] = P
+        _put(mp[k], m, Pp[k], P, n)
         lo, hi = bounds[k], bounds[k + 1]
         d = hi - lo
         if d > 0:
@@ -290,8 +287,7 @@ def _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q, edit_sigma):
                     keep[lo + idx[a]] = True
                     for c in range(n):
                         K_rows[lo + idx[a], c] = KT[a, c]
-        mf[k] = m
-        Pf[k] = P
+        _put(mf[k], m, Pf[k], P, n)
         if k == N:
             break
         # propagation: x' = A x + B w + C p + defect, w' fresh (mean w_next, variance q), p' = p
@@ -318,7 +314,9 @@ def _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q, edit_sigma):
                 f = C[k, r, j]
                 for c in range(n):
                     Y[r, c] += f * P[9 + j, c]
-        FP[k] = Y
+        for r in range(6):
+            for c in range(n):
+                FP[k, r, c] = Y[r, c]
         for r in range(6):
             m[r] = m_new[r]
         for j in range(3):
@@ -399,36 +397,54 @@ def _backward(A, B, C, mf, Pf, mp, Pp, FP):
 
 @njit(cache=True)
 def _consider_one(A, B, C, Cj, H, keep, K_rows, bounds, hp, G, smooth):
-    """Smoothed (or filtered) d(mean)/d(p_j): the stored gains rerun on the partials of p_j."""
+    """Smoothed (or filtered) d(mean)/d(p_j): the stored gains rerun on the partials of p_j, through the
+    transition's block structure as in _forward."""
     N = A.shape[0]
     n = K_rows.shape[1]
+    ne = n - 9
     mf = np.empty((N + 1, n))
     mp = np.empty((N + 1, n))
     m = np.zeros(n)
+    dm = np.empty(n)
+    m_new = np.empty(6)
     for k in range(N + 1):
-        mp[k] = m
-        lo, hi = bounds[k], bounds[k + 1]
-        if hi > lo:
-            innov = np.zeros(hi - lo)
-            for i in range(hi - lo):
-                if keep[lo + i]:
-                    innov[i] = -hp[lo + i] - H[lo + i] @ m
-            dm = np.zeros(n)
-            for i in range(hi - lo):
-                if keep[lo + i]:
-                    dm += K_rows[lo + i] * innov[i]
-            m = m + dm
-        mf[k] = m
-        if k < N:
-            F = _transition(A, B, C, k, n)
-            m = F @ m
-            m[:6] += Cj[k]
-            m[6:9] = 0.0
+        for c in range(n):
+            mp[k, c] = m[c]
+            dm[c] = 0.0
+        for i in range(bounds[k], bounds[k + 1]):  # every kept row's innovation is against the same prediction
+            if keep[i]:
+                s = -hp[i]
+                for j in range(n):
+                    s -= H[i, j] * m[j]
+                for c in range(n):
+                    dm[c] += K_rows[i, c] * s
+        for c in range(n):
+            m[c] += dm[c]
+            mf[k, c] = m[c]
+        if k == N:
+            break
+        for r in range(6):
+            s = 0.0
+            for j in range(6):
+                s += A[k, r, j] * m[j]
+            for j in range(3):
+                s += B[k, r, j] * m[6 + j]
+            for j in range(ne):
+                s += C[k, r, j] * m[9 + j]
+            m_new[r] = s + Cj[k, r]
+        for r in range(6):
+            m[r] = m_new[r]
+            if r < 3:
+                m[6 + r] = 0.0
     if not smooth:
         return mf
     ms = mf.copy()
     for k in range(N - 1, -1, -1):
-        ms[k] = mf[k] + G[k] @ (ms[k + 1] - mp[k + 1])
+        for r in range(n):
+            s = 0.0
+            for c in range(n):
+                s += G[k, r, c] * (ms[k + 1, c] - mp[k + 1, c])
+            ms[k, r] = mf[k, r] + s
     return ms
 
 
@@ -436,9 +452,9 @@ def _with_consider(res, lin, consider, C, H, keep, K_rows, bounds, hp_all, G, n)
     """Sensitivity of the estimate to each considered parameter, through the stored gains."""
     N = len(lin.x) - 1
     Gs = G if G is not None else np.zeros((N, n, n))
-    sens = [_consider_one(np.ascontiguousarray(lin.A), np.ascontiguousarray(lin.B), C,
-                          np.ascontiguousarray(lin.C[:, :, j]), H, keep, K_rows, bounds,
-                          np.ascontiguousarray(hp_all[:, j]), Gs, G is not None) for j in consider]
+    sens = [_consider_one(kernel_array(lin.A), kernel_array(lin.B), C,
+                          kernel_array(lin.C[:, :, j]), H, keep, K_rows, bounds,
+                          kernel_array(hp_all[:, j]), Gs, G is not None) for j in consider]
     res.consider_sens = np.array(sens)
     return res
 

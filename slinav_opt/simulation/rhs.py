@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from ..core import cache, compiled, interrupt
+from ..core.arrays import kernel_array
 from ..environment import dynamics, models
 from ..environment.attitude import attitude_one
 from ..environment.ephemeris import hermite_row
@@ -56,8 +57,9 @@ def _geometry(t, x_rel, r, sun_x, sun_c, earth_x, earth_c, earth_windows, imagin
         dish_lit_row(dish_c, dish_n, sx, sy, sz, depth_m, focal_m, lit)
         dish_bounce_row(dish_c, dish_n, dish_w, sx, sy, sz, lit, depth_m, focal_m, bounce)
     else:
-        lit[:] = 1.0
-        bounce[:] = 0.0
+        for i in range(k):
+            lit[i] = 1.0
+        bounce[0], bounce[1], bounce[2] = 0.0, 0.0, 0.0
     d_eme = g[16 + k:19 + k]
     if light_on:
         n_sun = math.sqrt(sun[0] * sun[0] + sun[1] * sun[1] + sun[2] * sun[2])
@@ -99,14 +101,14 @@ class StateRhs:
             sun.pos(np.array([et]))  # EphemerisError outside the sampled span, before any step
         dish = mdl.dish
         first = dish["first"]
-        weights = np.ascontiguousarray(mdl.plates.specular[first:] * mdl.plates.areas_m2[first:])
+        weights = kernel_array(mdl.plates.specular[first:] * mdl.plates.areas_m2[first:])
         attitude = schedule.tables() if schedule is not None else (_NO_WINDOWS, _NO_WINDOWS, 0.0, 0.0, 0)
         self.schedule = schedule
         self._tables = (*sun.table(), *earth.table(), *attitude,
-                        np.ascontiguousarray(dish["centres"], dtype=float),
-                        np.ascontiguousarray(dish["normals"], dtype=float), weights, float(dish["depth_m"]),
+                        kernel_array(dish["centres"]),
+                        kernel_array(dish["normals"]), weights, float(dish["depth_m"]),
                         float(dish["focal_m"]), mdl.self_shadowing or mdl.single_bounce,
-                        *(np.ascontiguousarray(a) for a in models.bennu_facets(mdl)), bool(mdl.albedo_enabled))
+                        *(kernel_array(a) for a in models.bennu_facets(mdl)), bool(mdl.albedo_enabled))
         self._width = models.geometry_width(mdl)
         self._g = np.zeros(self._width)
         name = f"{mdl.name}_state_acceleration"
@@ -117,7 +119,7 @@ class StateRhs:
         self.models, self._body, self._gm = mdl, body, float(gm_m3ps2)
 
     def acceleration(self, t: float, r) -> np.ndarray:
-        r = np.ascontiguousarray(r, dtype=float)
+        r = kernel_array(r)
         _geometry(t, t - self._t_ref, r, *self._tables, False, self._g)
         return self._acc(r, self._body.w_rad(t), self._gm, self._g)[0]
 
@@ -131,8 +133,8 @@ class StateRhs:
     def record(self, et_s, r_eme_m, dcm_sc_from_eme=None) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
         """Accelerations (EME2000, (N, 3) each: gm, sh, third_body, srp, albedo, infrared, thermal), attitude
         (N, 3, 3) and mode (N,) along a trajectory: the very arithmetic of the right-hand side."""
-        et = np.ascontiguousarray(et_s, dtype=float)
-        r = np.ascontiguousarray(r_eme_m, dtype=float)
+        et = kernel_array(et_s)
+        r = kernel_array(r_eme_m)
         g = np.zeros((len(et), self._width))
         given = dcm_sc_from_eme is not None
         if given:
