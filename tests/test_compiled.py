@@ -131,8 +131,8 @@ def test_a_function_known_by_its_content_loads_without_being_built(tmp_path, mon
 
 def test_precompile_builds_the_libraries_the_od_problem_then_loads(tmp_path, monkeypatch, problem_a):
     """odproblem.precompile (run in another process while a cold run's truth propagates) makes the very Functions
-    build() and linearizers() make: afterwards the OD problem compiles neither the reference's accumulated step
-    nor the step's Jacobian again."""
+    build() and linearizers() make: afterwards the OD problem compiles nothing (the reference's accumulated step,
+    the filter's plate model, the step's and the measurements' Jacobians are all on disk)."""
     from slinav_opt.config import Run
     from slinav_opt.estimation import odproblem
     from slinav_opt.simulation import scenario
@@ -140,17 +140,17 @@ def test_precompile_builds_the_libraries_the_od_problem_then_loads(tmp_path, mon
     if compiled._compiler() is None:
         pytest.skip("no C compiler")
     monkeypatch.setenv("SLINAV_CACHE", str(tmp_path / "cache"))
+    run = Run(problem=str(PROBLEM_A), arc_duration_h=2.0, measurements=("accelerometer",))
+    sc = scenario.build(problem_a, run)  # the truth's own libraries first
     _fresh_process(monkeypatch)
     built = []
     real = compiled._build
     monkeypatch.setattr(compiled, "_build", lambda cc, src, lib, key, tmp: built.append(lib.name.split("-")[0])
                         or real(cc, src, lib, key, tmp))
-    run = Run(problem=str(PROBLEM_A), arc_duration_h=2.0, measurements=("accelerometer",))
     et0, et1 = scenario.arc_bounds(problem_a, run)
     odproblem.precompile(problem_a, run, et0, et1)
-    assert built == ["ref", "lin_step"]
+    assert built == ["ref", "ng_sc", "lin_step", "lin_accelerometer"]
     built.clear()
     _fresh_process(monkeypatch)  # the run's own process: it finds them on disk
-    prob = odproblem.build(scenario.build(problem_a, run))
-    odproblem.linearizers(prob)
-    assert "ref" not in built and "lin_step" not in built, built
+    odproblem.linearizers(odproblem.build(sc))
+    assert built == []

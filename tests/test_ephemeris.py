@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import spiceypy as sp
 
+from slinav_opt.core import hermite
 from slinav_opt.environment import ephemeris
 from conftest import shared_kernel
 
@@ -86,8 +87,35 @@ def test_hermite_row_is_the_spline_to_the_bit(eph_a):
         breaks, coeffs = track.table()
         want = track.pos_rel(x)
         for i, xi in enumerate(x):
-            ephemeris.hermite_row(xi, breaks, coeffs, out)
+            hermite.hermite_row(xi, breaks, coeffs, out)
             np.testing.assert_array_equal(out, want[i])
+
+
+def test_cubic_hermite_is_scipys_to_the_bit():
+    """CubicHermite against SciPy's CubicHermiteSpline, whose numbers it keeps: coefficients, values and first
+    derivatives at the samples, the ends, between them and beyond them (extrapolated), on a rough and a smooth
+    series; NaN in, NaN out; bad samples refused."""
+    from scipy.interpolate import CubicHermiteSpline
+
+    rng = np.random.default_rng(11)
+    x = np.cumsum(rng.uniform(0.1, 60.0, 400))
+    for y, dydx in ((rng.normal(size=(400, 3)) * 1e7, rng.normal(size=(400, 3)) * 1e3),
+                    (np.sin(x / 900.0)[:, None] * [1.0, 2.0, 3.0], np.cos(x / 900.0)[:, None] * [1.0, 2.0, 3.0] / 900.0)):
+        ours, ref = hermite.CubicHermite(x, y, dydx), CubicHermiteSpline(x, y, dydx, axis=0)
+        np.testing.assert_array_equal(ours.c, ref.c)
+        np.testing.assert_array_equal(ours.x, ref.x)
+        q = np.r_[x, x[0] - 5.0, x[-1] + 7.0, rng.uniform(x[0], x[-1], 2000)]
+        for nu in (0, 1):
+            np.testing.assert_array_equal(ours(q, nu), ref(q, nu))
+        np.testing.assert_array_equal(ours(q[:6].reshape(2, 3)), ref(q[:6].reshape(2, 3)))
+        assert ours(float(x[3])).shape == (3,) and np.array_equal(ours(float(x[3])), ref(float(x[3])))
+    assert np.isnan(ours(np.array([np.nan, x[2]]))[0]).all()
+    with pytest.raises(ValueError, match="increase"):
+        hermite.CubicHermite(x[::-1], y, dydx)
+    with pytest.raises(ValueError, match="finite"):
+        hermite.CubicHermite(x, np.where(x[:, None] > x[200], np.nan, y), dydx)
+    with pytest.raises(ValueError, match="match"):
+        hermite.CubicHermite(x, y[:-1], dydx[:-1])
 
 
 def test_many_epoch_spice_calls_are_spiceypys_to_the_bit_and_raise_as_it_does(eph_a):

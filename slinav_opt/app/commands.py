@@ -194,7 +194,11 @@ def _args_run(p):
 
 
 def _timed_prepare(run, problem, timings, checked):
-    from ..estimation import odproblem
+    sc = _timed_scenario(run, problem, timings, checked)
+    return sc, _timed_od_problem(sc, timings)
+
+
+def _timed_scenario(run, problem, timings, checked):
     from ..simulation import scenario
 
     t = time.perf_counter()
@@ -205,10 +209,16 @@ def _timed_prepare(run, problem, timings, checked):
     if st.get("pid") == os.getpid():  # propagated by this run, not read from the cache: how its time was spent
         timings.update({f"truth_{k}": st[k] for k in ("ephemeris_s", "setup_s", "propagation_s", "observables_s")
                         if k in st})
+    return sc
+
+
+def _timed_od_problem(sc, timings):
+    from ..estimation import odproblem
+
     t = time.perf_counter()
     prob = odproblem.build(sc, progress)
     timings["od_problem_s"] = time.perf_counter() - t
-    return sc, prob
+    return prob
 
 
 def _warm_filter_kernels(problem=None, run=None) -> None:
@@ -238,8 +248,9 @@ def _cmd_run(args) -> int:
     _warm_filter_kernels(problem, run)
     stages = {}
     with folder.OutputFolder(args.out) as out:
-        sc, prob = _timed_prepare(run, problem, stages, checked)
-        with background.Deferred(_timed_scenario_files, out.path, sc) as scenario_files:  # beside the estimate
+        sc = _timed_scenario(run, problem, stages, checked)
+        with background.Deferred(_timed_scenario_files, out.path, sc) as scenario_files:  # beside the OD problem
+            prob = _timed_od_problem(sc, stages)  # and the estimate
             est = solve(prob, run, run.estimator, progress)
             stages["estimate_s"] = est.solve_time_s
             summary, score = summarize(est, sc)

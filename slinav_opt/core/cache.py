@@ -47,6 +47,17 @@ def file_digest(path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
 
 
+def files_stamp(paths) -> list:
+    """Name, size and modification time of files too large to hash on every run (the NAIF packages' kernels: a new
+    package version is a new file)."""
+    return [[Path(f).name, st.st_size, int(st.st_mtime)] for f in paths for st in [Path(f).stat()]]
+
+
+def content_key(kind: str, content: dict) -> str:
+    """The cache key of a product of kind made of content (a JSON-able description of everything it depends on)."""
+    return digest({"kind": kind, "content": content, "version": [__version__, FORMAT]}, 24)
+
+
 # problem keys the truth world does not depend on (the estimators' side)
 _NOT_TRUTH = ("name", "description", "filter", "initial_errors", "source_dir", "sources")
 _NOT_TRUTH_TRACKING = ("range_sigma_m", "doppler_sigma_mps", "reduced_drop_passes", "score_from_pass")

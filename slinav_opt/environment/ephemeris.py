@@ -10,16 +10,16 @@ and interpolated with cubic Hermite splines of position and velocity.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 import spiceypy as sp
-from numba import njit
-from scipy.interpolate import CubicHermiteSpline
 
-from ..core import frames
+from ..core import cache, frames
 from ..core.arrays import kernel_array
+from ..core.hermite import CubicHermite
 from ..core.spice import (  # noqa: F401  (time and kernels, also reached through this module by the rooms above)
     EphemerisError, et_from_utc, load_kernels, spkgeo_many, standard_kernels, sxform_many, utc_from_et,
     utc_second_grid)
@@ -102,8 +102,8 @@ class Sampled:
         return float(self.et_s[0])
 
     @cached_property
-    def _spline(self) -> CubicHermiteSpline:
-        return CubicHermiteSpline(self.et_s - self.t_ref, self.pos_m, self.vel_mps, axis=0)
+    def _spline(self) -> CubicHermite:
+        return CubicHermite(self.et_s - self.t_ref, self.pos_m, self.vel_mps)
 
     def pos(self, et_s):
         return self.pos_rel(np.asarray(et_s) - self.t_ref)
@@ -130,25 +130,6 @@ class Sampled:
         if lo < -1e-6 or hi > span + 1e-6:
             raise EphemerisError(f"time {lo + self.t_ref:.1f}..{hi + self.t_ref:.1f} outside the sampled span "
                                  f"{self.et_s[0]:.1f}..{self.et_s[-1]:.1f}")
-
-
-@njit(cache=True)
-def hermite_row(x_s, breaks, coeffs, out):
-    """A Sampled.table() spline at one offset x_s into out (3,): SciPy's PPoly interval search and power sum, so the
-    same numbers as Sampled.pos_rel without its per-call work (the truth asks once per stage). No bounds check:
-    the caller checks the span once."""
-    n = breaks.shape[0]
-    i = np.searchsorted(breaks, x_s, side="right") - 1
-    i = min(max(i, 0), n - 2)
-    s = x_s - breaks[i]
-    k = coeffs.shape[0]
-    for j in range(3):
-        res, z = 0.0, 1.0
-        for kp in range(k):
-            res = res + coeffs[k - kp - 1, i, j] * z
-            if kp < k - 1:
-                z *= s
-        out[j] = res
 
 
 def _spice_states(target: int, et_s: np.ndarray, center: int, frame: str = "J2000") -> Sampled:
@@ -241,6 +222,7 @@ class ArcEphemeris:
     bennu: Sampled  # about the solar-system barycentre
     stations: dict[str, StationTrack] = field(default_factory=dict)
     jupiter: Sampled | None = None  # Jupiter's system barycentre about the solar-system barycentre
+    sampled_s: float = 0.0  # how long sampling took (SPICE, Bennu's orbit), where it was sampled
 
     def sun_from_bennu(self, et_s):
         return self._sun_about_bennu.pos(et_s)
@@ -296,8 +278,23 @@ class ArcEphemeris:
 
 
 def build_arc_ephemeris(problem, et_start_s: float, et_end_s: float) -> ArcEphemeris:
-    """Sample Sun, Earth, Bennu and stations over [start - margin, end + margin]."""
-    load_kernels([problem.resolve(k) for k in problem.kernels])
+    """Sample Sun, Earth, Bennu and stations over [start - margin, end + margin]; kept in the cache (a rerun
+    neither calls SPICE for them nor integrates Bennu's orbit, whose integrator alone costs half a second to import)."""
+    kernels = [problem.resolve(k) for k in problem.kernels]
+    load_kernels(kernels)
+    eph = problem.bennu.ephemeris
+    if eph.source == "spk":
+        kernels.append(problem.resolve(eph.spk_path))
+    key = cache.content_key("arc_ephemeris", {
+        "bennu": eph.model_dump(mode="json"), "stations": [s.model_dump(mode="json") for s in problem.stations],
+        "step_s": problem.arc.grid_step_s, "arc_et_s": [round(et_start_s, 6), round(et_end_s, 6)],
+        "kernels": [cache.file_digest(k) for k in kernels], "standard": cache.files_stamp(standard_kernels()),
+        "code": cache.code_digest()})
+    return cache.cached(key, lambda: _sample_arc(problem, et_start_s, et_end_s))
+
+
+def _sample_arc(problem, et_start_s: float, et_end_s: float) -> ArcEphemeris:
+    t_wall = time.perf_counter()
     step = problem.arc.grid_step_s
     n = int(math.ceil((et_end_s - et_start_s + 2 * ARC_MARGIN_S) / step)) + 1
     et = et_start_s - ARC_MARGIN_S + step * np.arange(n)
@@ -311,7 +308,8 @@ def build_arc_ephemeris(problem, et_start_s: float, et_end_s: float) -> ArcEphem
         helio = bennu_builtin_heliocentric(eph.osculating, et, eph.perturbing_bodies)
     bennu = Sampled(et, sun.pos_m + helio.pos_m, sun.vel_mps + helio.vel_mps)
     jupiter = _spice_states(5, et, NAIF_SSB)
-    return ArcEphemeris(et_start_s, et_end_s, sun, earth, bennu, station_tracks(problem.stations, et), jupiter)
+    return ArcEphemeris(et_start_s, et_end_s, sun, earth, bennu, station_tracks(problem.stations, et), jupiter,
+                        time.perf_counter() - t_wall)
 
 
 def visibility_windows(eph: ArcEphemeris, name: str, et_s: np.ndarray, mask_rad: float) -> list[tuple[float, float]]:

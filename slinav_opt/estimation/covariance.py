@@ -30,7 +30,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.special import ndtr
 
 from ..core import frames
 from . import chain, metrics
@@ -179,6 +178,8 @@ def expected(det_est, truth, window: np.ndarray, shares: dict[str, np.ndarray]) 
         share_ms[name] = np.mean(np.einsum("nii->ni", c)[window], axis=0)
     p_inv = np.linalg.inv(p_pos)
     nees = np.einsum("nij,nji->n", p_inv, c_pos) + np.einsum("ni,nij,nj->n", err_eme, p_inv, err_eme)
+    from scipy.special import ndtr  # here: scipy.special costs every command a sixth of a second to import
+
     sd = np.sqrt(var_rtn)
     with np.errstate(divide="ignore", invalid="ignore"):
         hi = np.where(sd > 0, ndtr((3 * sig_f - err_rtn) / sd), (np.abs(err_rtn) <= 3 * sig_f).astype(float))

@@ -6,9 +6,10 @@ in a second process, on the other core, while the truth propagates; the
 estimators wait for it (await_background) rather than compiling the same
 kernels again. Nothing here is physics: the kernels are chain.py's.
 
-The OD problem's largest model code (the step's Jacobian and the reference's
-accumulated step, ~5 s of C compiling on a cold cache) is likewise compiled
-ahead, in another process, while a run propagates its truth (precompile_in_background).
+The model code a cold run needs after its truth's right-hand side (the truth's plate model for the
+accelerometer, then the OD problem's: the reference's accumulated step, the filter's plate model, the step's and
+the measurements' Jacobians; ~10 s of C compiling) is likewise compiled ahead, in another process, while the run
+compiles and propagates its truth (precompile_in_background).
 """
 
 from __future__ import annotations
@@ -90,7 +91,7 @@ def warm() -> None:
 
 
 def precompile_in_background(problem, run, et_start_s: float, et_end_s: float) -> None:
-    """A run about to propagate its truth: compile the OD problem's step Jacobian and accumulated step
+    """A run about to propagate its truth: compile the truth's plate model and the OD problem's model code
     (odproblem.precompile) in another process meanwhile. They land in the compiled-code cache, where the OD
     problem finds them (a library still being built is waited for, under its lock). Nothing if that cache is off or
     there is no C compiler; a child that fails leaves the run to compile them itself."""
@@ -110,7 +111,9 @@ def precompile_in_background(problem, run, et_start_s: float, et_end_s: float) -
 
 
 def _precompile_stdin() -> None:
+    from ..environment import models
     from . import odproblem
 
     problem, run, et_start_s, et_end_s = pickle.loads(sys.stdin.buffer.read())
+    models.ng_function(models.truth_models(problem).plates).fn  # the truth's accelerometer, right after its orbit
     odproblem.precompile(problem, run, et_start_s, et_end_s)

@@ -26,9 +26,9 @@ from typing import Literal
 
 import casadi as ca
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
 
 from ..core import compiled
+from ..core.hermite import CubicHermite
 from .. import config
 from ..environment import dynamics, ephemeris, models
 from ..measurements import accelerometer, light_time, media, noise, observables, observations
@@ -125,14 +125,18 @@ def _filter_step(problem, run, et_start_s: float):
 
 
 def precompile(problem, run, et_start_s: float, et_end_s: float) -> None:
-    """Compile, into the disk cache, the OD problem's two largest model codes (the step's Jacobian and the
-    reference's accumulated step) before the problem exists: the same Functions build() and linearizers() make,
-    hence the same libraries. A cold run starts this in another process while its truth propagates (kernels.py)."""
-    _filt, _body, _grav, step, gm_nom = _filter_step(problem, run, et_start_s)
+    """Compile, into the disk cache, the OD problem's model code before the problem exists, in the order build()
+    and linearizers() ask for it: the same Functions they make, hence the same libraries. A cold run starts this in
+    another process while its truth propagates (kernels.py)."""
+    filt, _body, grav, step, gm_nom = _filter_step(problem, run, et_start_s)
     n_params = len(_param_setup(problem, run)[0])
     n_nodes = len(ephemeris.utc_second_grid(et_start_s, et_end_s, run.batch.node_step_s))
     compiled.compiled(step.mapaccum("ref", n_nodes - 1))  # needed first: the reference, right after the truth
+    models.ng_function(filt.plates).fn  # the filter's non-gravitational model along the reference
     compiled.compiled(_step_jacobian(_step_full(step, dynamics.env_width(run.batch.substeps), gm_nom, n_params)))
+    for name in run.measurements:
+        fn = observables.delta_v_function() if name == "accelerometer" else _DSN_FUNCTIONS[name](grav)
+        compiled.compiled(_measurement_linearizer(_uniform(name, fn, gm_nom, MENV_WIDTH[name], n_params), n_params))
 
 
 def _uniform(fn_kind: str, fn: ca.Function, gm_nominal: float, menv_len: int, n_params: int) -> ca.Function:
@@ -227,7 +231,7 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
     att = {}  # dcm_sc_from_eme at the stage, mid-interval and quadrature epochs
 
     def spline_of(x_nodes):
-        return CubicHermiteSpline(et_nodes - et_nodes[0], x_nodes[:, :3], x_nodes[:, 3:], axis=0)
+        return CubicHermite(et_nodes - et_nodes[0], x_nodes[:, :3], x_nodes[:, 3:])
 
     def attitude_along(x_nodes):
         """The attitude at every epoch the problem needs; a profile is evaluated along x_nodes."""
@@ -282,7 +286,8 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
         menv = np.hstack([ngbar[k], np.full((len(k), 1), h)])
         sigma_dv = obs.accel_sigma_mps2 * h * run.weights.accelerometer
         blocks.append(MeasBlock("accelerometer", "interval", k, menv, obs.dv_sc_mps[ok], np.full((len(k), 3), sigma_dv),
-                                obs.dv_et_s[ok], _uniform("accelerometer", observables.delta_v_function(), gm_nom, 4, len(names))))
+                                obs.dv_et_s[ok], _uniform("accelerometer", observables.delta_v_function(), gm_nom,
+                                                          MENV_WIDTH["accelerometer"], len(names))))
     return ODProblem(et_nodes, h, step, env, x_ref, x0_prior, sigma0,
                      run.process_noise_sigma_sc_mps2, gm_nom, sig, est, con, blocks, names, p_prior,
                      x0_true=x0_true, filter_models=filt, ngbar_sc_mps2=ngbar, scenario=scen)
@@ -310,10 +315,17 @@ def scaled(prob: ODProblem, sigma_factor: dict, sigma_w=None) -> ODProblem:
                                linearizer_cache=prob.linearizer_cache)
 
 
+_DSN_FUNCTIONS = {"range": observables.range_function, "doppler": observables.doppler_function}
+# a block's measurement environment: its light-time geometry (range: bounce offset, down and up legs, reference
+# position; Doppler: both ends' offsets and legs), Bennu's rotation, the Sun and the modelled NG at the node
+# (7), the Doppler count time; the accelerometer's mean NG and interval
+MENV_WIDTH = {"range": 1 + 3 + 3 + 3 + 7, "doppler": 1 + 3 + 3 + 1 + 3 + 3 + 7 + 1, "accelerometer": 4}
+
+
 def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes, n_params) -> list[MeasBlock]:
     obs = scen.used
     x_nodes = et_nodes - eph.t_ref
-    spline = CubicHermiteSpline(x_nodes, x_ref[:, :3], x_ref[:, 3:], axis=0)
+    spline = CubicHermite(x_nodes, x_ref[:, :3], x_ref[:, 3:])
     h = et_nodes[1] - et_nodes[0]
     model = light_time.light_time_model(scen.problem)
     med = media.media_model(scen.problem)
@@ -350,8 +362,9 @@ def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes,
             rows_t.append(t)
         if not rows_idx:
             continue
-        fn = observables.range_function(grav) if kind == observations.RANGE else observables.doppler_function(grav)
+        fn = _DSN_FUNCTIONS[name](grav)
         menv = np.vstack(rows_menv)
+        assert menv.shape[1] == MENV_WIDTH[name]
         blocks.append(MeasBlock(name, "node", np.concatenate(rows_idx), menv, np.vstack(rows_obs), np.vstack(rows_sig),
                                 np.concatenate(rows_t), _uniform(name, fn, gm_nom, menv.shape[1], n_params)))
     return blocks
@@ -378,18 +391,19 @@ def linearizers(prob: ODProblem):
     cached = prob.linearizer_cache.get("functions")
     if cached is not None and cached[0] == prob.gm_nominal:
         return cached[1]
-    npar = prob.n_params
     step_map = compiled.Bulk(compiled.compiled(_step_jacobian(prob.step_full())).map(prob.n_intervals))
-    meas = []
-    for blk in prob.blocks:
-        hx, hw, hp = (ca.SX.sym(nm, k) for nm, k in (("x", 6), ("w", 3), ("p", npar)))
-        me = ca.SX.sym("me", blk.menv.shape[1])
-        o = blk.fn(hx, hw, hp, me)
-        lj = ca.Function(f"lin_{blk.name}", [hx, hw, hp, me],
-                         [o, ca.jacobian(o, hx), ca.jacobian(o, hw), ca.jacobian(o, hp)])
-        meas.append(compiled.Bulk(compiled.compiled(lj).map(len(blk.index))))
+    meas = [compiled.Bulk(compiled.compiled(_measurement_linearizer(blk.fn, prob.n_params)).map(len(blk.index)))
+            for blk in prob.blocks]
     prob.linearizer_cache["functions"] = (prob.gm_nominal, (step_map, meas))
     return step_map, meas
+
+
+def _measurement_linearizer(fn: ca.Function, n_params: int) -> ca.Function:
+    """(x, w, p, menv) -> (h, dh/dx, dh/dw, dh/dp) of a block's uniform measurement Function (_uniform)."""
+    hx, hw, hp = (ca.SX.sym(nm, k) for nm, k in (("x", 6), ("w", 3), ("p", n_params)))
+    me = ca.SX.sym("me", fn.size1_in(3))
+    o = fn(hx, hw, hp, me)
+    return ca.Function(f"lin_{fn.name()[2:]}", [hx, hw, hp, me], [o, ca.jacobian(o, hx), ca.jacobian(o, hw), ca.jacobian(o, hp)])
 
 
 def linearize(prob: ODProblem, x: np.ndarray, w: np.ndarray, p_full: np.ndarray, edits=None) -> Linearization:

@@ -11,7 +11,6 @@ from pathlib import Path
 
 import numpy as np
 import spiceypy as sp
-from scipy.spatial.transform import Rotation
 
 from ..core import spice
 from ..core.constants import NAIF_BENNU, NAIF_SUN, SPACECRAFT_FRAME_ID, SPACECRAFT_NAIF_ID
@@ -103,6 +102,8 @@ def _ck_dcm(et_s: float) -> np.ndarray:
 
 def _angular_velocity(et, dcm):
     """Angular velocity (rad/s, reference frame) of dcm_sc_from_eme by central differences of the rotation."""
+    from scipy.spatial.transform import Rotation  # here: only a CK being written needs it (~0.3 s to import)
+
     rot = Rotation.from_matrix(np.transpose(dcm, (0, 2, 1)))
     w = np.zeros((len(et), 3))
     if len(et) > 1:

@@ -10,6 +10,7 @@ and one compiled call of models.state_acceleration_function (the generic force m
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import casadi as ca
 import numpy as np
@@ -17,9 +18,9 @@ from numba import njit
 
 from ..core import cache, compiled, interrupt
 from ..core.arrays import kernel_array
+from ..core.hermite import hermite_row
 from ..environment import dynamics, models
 from ..environment.attitude import attitude_one
-from ..environment.ephemeris import hermite_row
 from ..environment.forces import body_light_row, dish_bounce_row, dish_lit_row
 
 
@@ -113,10 +114,22 @@ class StateRhs:
         self._g = np.zeros(self._width)
         name = f"{mdl.name}_state_acceleration"
         content = models.content_digest(mdl, body, name, cache.code_digest(), ca.__version__)
-        self._fn = compiled.compiled_for(name, content, lambda: models.state_acceleration_function(
-            mdl, dynamics.gravity_function(mdl.gravity, body, f"{mdl.name}_gravity"), name))
+        with ThreadPoolExecutor(1) as pool:  # the C compiler (a cold cache) runs while numba compiles (a new install)
+            fn = pool.submit(compiled.compiled_for, name, content, lambda: models.state_acceleration_function(
+                mdl, dynamics.gravity_function(mdl.gravity, body, f"{mdl.name}_gravity"), name))
+            self._warm_geometry(float(et_span_s[0]))
+            self._fn = fn.result()
         self._acc = compiled.Evaluator(self._fn)
         self.models, self._body, self._gm = mdl, body, float(gm_m3ps2)
+
+    def _warm_geometry(self, t: float) -> None:
+        """The geometry kernels called once with the argument types of the right-hand side and of record: compiled
+        (or loaded from numba's cache) now, beside the C compiler, rather than at the first step."""
+        r = kernel_array(np.array([[1.0e3, 2.0e3, 3.0e3]]))
+        g = np.zeros((1, self._width))
+        _geometry(t, t - self._t_ref, r[0], *self._tables, False, g[0])
+        g[0, 3:12] = np.eye(3).ravel()  # record's attitude given (the types are what matter, not the values)
+        _geometry_many(np.array([t]), np.array([t - self._t_ref]), r, *self._tables, True, g, np.zeros(1, dtype=np.int8))
 
     def acceleration(self, t: float, r) -> np.ndarray:
         r = kernel_array(r)

@@ -105,15 +105,13 @@ def simulated_world(problem, et0: float, et1: float, progress=None) -> truth.Tru
 
     def build_world():
         say("sampling ephemerides")
-        t = time.perf_counter()
-        eph = ephemeris.build_arc_ephemeris(problem, et0, et1)
-        t_eph = time.perf_counter() - t
+        eph = ephemeris.build_arc_ephemeris(problem, et0, et1)  # sampled by the input checks, usually
         world = truth.simulate(problem, et0, et1, eph, progress=say)
         say(f"truth propagated in {world.stats['propagation_s']:.1f} s; computing the noise-free observables")
         t = time.perf_counter()
         simulate.memo_clean_observables(problem, eph, world, _planned_passes(problem, eph, world.schedule),
                                         ephemeris.utc_second_grid)
-        world.stats.update(ephemeris_s=t_eph, observables_s=time.perf_counter() - t)
+        world.stats.update(ephemeris_s=eph.sampled_s, observables_s=time.perf_counter() - t)
         return world
 
     key = cache.truth_key(problem, et0, et1)

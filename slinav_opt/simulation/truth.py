@@ -17,11 +17,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
 
 from ..environment import dynamics, ephemeris, models
 from ..environment.attitude import EARTH, IMAGING, SCIENCE, SLEW, AttitudeSchedule
 from ..formats import spice_kernels
+from ..core.hermite import CubicHermite
 from . import rhs as rhs_module
 
 
@@ -61,7 +61,7 @@ class Truth:
 
     def _spline(self):
         if not hasattr(self, "_sp"):
-            self._sp = CubicHermiteSpline(self.et_s - self.et_s[0], self.r_eme_m, self.v_eme_mps, axis=0)
+            self._sp = CubicHermite(self.et_s - self.et_s[0], self.r_eme_m, self.v_eme_mps)
         return self._sp
 
     def position(self, et_s):
