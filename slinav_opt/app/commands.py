@@ -10,6 +10,7 @@ estimate that failed or looks suspect is written beside --out as
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 import time
@@ -144,15 +145,21 @@ def write_scenario_files(out: Path, sc, tdm_units: str = "km") -> list[str]:
     return ["observations.tdm", "measurements.png", "truth.bsp", "truth.bc", "truth.tsc"]
 
 
-def _estimate_products(out: Path, est, score, sc, rtn_figure: str, comment: str) -> None:
-    """The estimate's error figure and its OEM and SPK (written beside the residual figure and estimate.npz)."""
-    figures.plot_errors_rtn(out / rtn_figure, [(est.estimator, est, score)], sc)
-    files.write_estimate_products(out, est, comment)
+_WRITER_SCENARIO: list = []  # the scenario the writing process was started with (its own copy, never pickled)
 
 
 def _timed_scenario_files(out: Path, sc) -> tuple[list[str], float]:
+    """The writing process's first call (background.Deferred): the scenario files."""
+    _WRITER_SCENARIO[:] = [sc]
     t = time.perf_counter()
     return write_scenario_files(out, sc), time.perf_counter() - t
+
+
+def _estimate_figures(out: Path, est, score, rtn_figure: str) -> None:
+    """The writing process's second call: the estimate's residual and error figures (beside its OEM, SPK, npz)."""
+    sc = _WRITER_SCENARIO[0]
+    figures.plot_residuals(out / "residuals.png", est, sc.et_start_s)
+    figures.plot_errors_rtn(out / rtn_figure, [(est.estimator, est, score)], sc)
 
 
 def _cmd_simulate(args) -> int:
@@ -249,31 +256,31 @@ def _cmd_run(args) -> int:
     stages = {}
     with folder.OutputFolder(args.out) as out:
         sc = _timed_scenario(run, problem, stages, checked)
-        with background.Deferred(_timed_scenario_files, out.path, sc) as scenario_files:  # beside the OD problem
+        with background.Deferred(_timed_scenario_files, out.path, sc) as writer:  # beside the OD problem
             prob = _timed_od_problem(sc, stages)  # and the estimate
             est = solve(prob, run, run.estimator, progress)
             stages["estimate_s"] = est.solve_time_s
             summary, score = summarize(est, sc)
             t = time.perf_counter()
-            written, stages["scenario_files_s"] = scenario_files.result()  # its own time, off the critical path
+            written, stages["scenario_files_s"] = writer.result()  # its own time, off the critical path
             stages["scenario_files_wait_s"] = time.perf_counter() - t  # what the run waited for it after the estimate
-        summary.update({"problem": problem.name, "config": str(args.config), "seed": run.seed, "dsn": run.dsn,
-                        "measurements": list(run.measurements), "counts": sc.used.counts(),
-                        "dropped_outside_arc": sc.dropped})
-        if summary["status"] != "ok":
-            out.divert(f".{summary['status']}")
-        t = time.perf_counter()
-        edited = {k: r["edited"] for k, r in est.residuals.items()}
-        scored = {} if score["err_rtn_m"] is None else {"err_rtn_m": score["err_rtn_m"]}
-        rtn_figure = "errors_rtn.png" if sc.truth is not None else "sigmas_rtn.png"
-        what = f"seed {run.seed}" if sc.truth is not None else f"observations {run.observations_tdm}"
-        with background.Deferred(_estimate_products, out.path, est, score, sc, rtn_figure,
-                                 f"{est.estimator} estimate of {problem.name}, {what}") as products:  # the other half
+            summary.update({"problem": problem.name, "config": str(args.config), "seed": run.seed, "dsn": run.dsn,
+                            "measurements": list(run.measurements), "counts": sc.used.counts(),
+                            "dropped_outside_arc": sc.dropped})
+            if summary["status"] != "ok":
+                out.divert(f".{summary['status']}")
+            t = time.perf_counter()
+            rtn_figure = "errors_rtn.png" if sc.truth is not None else "sigmas_rtn.png"
+            drawn = writer.then(_estimate_figures, out.path, dataclasses.replace(
+                est, cov_x=None, linearization=None, problem=None, chain_cov_x=None), score, rtn_figure)
+            edited = {k: r["edited"] for k, r in est.residuals.items()}
+            scored = {} if score["err_rtn_m"] is None else {"err_rtn_m": score["err_rtn_m"]}
+            what = f"seed {run.seed}" if sc.truth is not None else f"observations {run.observations_tdm}"
             files.write_npz(out.path / "estimate.npz", et_s=est.et_s, x=est.x, cov_x=est.cov_x,
-                             w_sc_mps2=est.w_sc_mps2, sigma_rtn_m=score["sigma_rtn_m"], **scored,
-                             **{f"edited_{k}": v for k, v in edited.items()})
-            figures.plot_residuals(out.path / "residuals.png", est, sc.et_start_s)
-            products.result()
+                            w_sc_mps2=est.w_sc_mps2, sigma_rtn_m=score["sigma_rtn_m"], **scored,
+                            **{f"edited_{k}": v for k, v in edited.items()})
+            files.write_estimate_products(out.path, est, f"{est.estimator} estimate of {problem.name}, {what}")
+            drawn.result()
         stages["write_s"] = time.perf_counter() - t
         stages["total_s"] = time.perf_counter() - t0
         summary["stage_timings_s"] = stages

@@ -2,8 +2,9 @@
 
 A run's scenario files (the TDM, the truth kernels, the measurement figure) depend on the scenario alone; drawing
 and formatting them costs about half an estimate, and the estimate keeps one core busy while the other idles. A
-forked child writes them into the same (staging) folder; the parent collects the child before it commits the
-folder, so a run's output appears whole or not at all, as before. The child's failure is the parent's: a file
+forked child writes them into the same (staging) folder, then draws the estimate's figures (then: matplotlib is
+loaded there already) while the parent writes the estimate's own files; the parent collects the child before it
+commits the folder, so a run's output appears whole or not at all, as before. The child's failure is the parent's: a file
 that cannot be written is the same OutputError (exit 2), anything else an internal error with the child's
 traceback. Off Linux, or with SLINAV_BACKGROUND_WRITES=off, the writer runs in place.
 """
@@ -28,53 +29,86 @@ def _context():
         return None
 
 
-def _child(send, fn, args, kwargs):
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides what an interrupt stops (and stops this)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+def _answer(send, fn, args, kwargs) -> bool:
+    """Run one call and send its outcome; whether it succeeded."""
     try:
         send.send(("ok", fn(*args, **kwargs)))
-        code = 0
+        return True
     except OutputError as exc:
         send.send(("output", str(exc)))
-        code = 1
     except BaseException:  # noqa: BLE001 - reported by the parent, which owns the exit code
         send.send(("error", traceback.format_exc()))
-        code = 1
+    return False
+
+
+def _child(send, jobs, fn, args, kwargs):
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides what an interrupt stops (and stops this)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    ok = _answer(send, fn, args, kwargs)
+    while ok:  # further calls (then), until the parent is done with this process
+        try:
+            fn, args, kwargs = jobs.recv()
+        except EOFError:
+            break
+        ok = _answer(send, fn, args, kwargs)
     send.close()
-    os._exit(code)  # no atexit handlers, no flushing of the parent's buffers a second time
+    os._exit(0 if ok else 1)  # no atexit handlers, no flushing of the parent's buffers a second time
 
 
 class Deferred:
     """fn(*args, **kwargs) running in a forked child; result() waits for it and returns its value (or raises).
+    then(fn, ...) runs a further call in the same child (which keeps what the first call loaded: modules, the
+    objects it was given), after the ones before; its result() likewise.
 
-    As a context manager, leaving the block stops a child that still runs (whatever ended the block)."""
+    As a context manager, leaving the block stops a child that still runs (whatever ended the block); the child
+    also ends when this process does."""
 
     def __init__(self, fn, *args, **kwargs):
         self._proc = None
+        self._calls, self._outcomes = 1, []
         ctx = _context()
         if ctx is None:
-            self._value = fn(*args, **kwargs)
+            self._outcomes.append(_in_place(fn, args, kwargs))
             return
         self._recv, send = ctx.Pipe(duplex=False)
-        self._proc = ctx.Process(target=_child, args=(send, fn, args, kwargs), daemon=True)
+        jobs, self._jobs = ctx.Pipe(duplex=False)
+        self._proc = ctx.Process(target=_child, args=(send, jobs, fn, args, kwargs), daemon=True)
         self._proc.start()
         send.close()
+        jobs.close()
 
     def result(self):
+        return self._outcome(0)
+
+    def then(self, fn, *args, **kwargs) -> "_Later":
+        """fn(*args, **kwargs) in the child after the calls before it (args are pickled to it)."""
+        index, self._calls = self._calls, self._calls + 1
         if self._proc is None:
-            return self._value
-        try:
-            kind, payload = self._recv.recv()
-        except EOFError:
-            self._proc.join()
-            kind, payload = "error", f"the writing process ended with exit code {self._proc.exitcode}"
-        self._finish()
+            self._outcomes.append(_in_place(fn, args, kwargs) if self._alive() else ("error", "the writer failed"))
+        else:
+            self._jobs.send((fn, args, kwargs))
+        return _Later(self, index)
+
+    def _alive(self) -> bool:
+        return all(kind == "ok" for kind, _ in self._outcomes)
+
+    def _outcome(self, index: int):
+        while len(self._outcomes) <= index:
+            if self._proc is None:
+                raise RuntimeError("writing the run's files failed: the writing process was stopped")
+            try:
+                self._outcomes.append(self._recv.recv())
+            except EOFError:
+                self._proc.join()
+                self._outcomes.append(("error", f"the writing process ended with exit code {self._proc.exitcode}"))
+        if self._outcomes[-1][0] != "ok":
+            self.cancel()  # a failed call ends the child: reap it
+        kind, payload = self._outcomes[index]
         if kind == "ok":
-            self._value = payload
             return payload
         if kind == "output":
             raise OutputError(payload)
-        raise RuntimeError(f"writing the scenario files failed:\n{payload}")
+        raise RuntimeError(f"writing the run's files failed:\n{payload}")
 
     def __enter__(self):
         return self
@@ -87,9 +121,24 @@ class Deferred:
         if self._proc is not None:
             if self._proc.is_alive():
                 self._proc.terminate()
-            self._finish()
+            self._proc.join()
+            self._recv.close()
+            self._jobs.close()
+            self._proc = None
 
-    def _finish(self) -> None:
-        self._proc.join()
-        self._recv.close()
-        self._proc = None
+
+class _Later:
+    """The result of a call queued with Deferred.then."""
+
+    def __init__(self, owner: Deferred, index: int):
+        self._owner, self._index = owner, index
+
+    def result(self):
+        return self._owner._outcome(self._index)
+
+
+def _in_place(fn, args, kwargs) -> tuple[str, object]:
+    try:
+        return "ok", fn(*args, **kwargs)
+    except OutputError as exc:
+        return "output", str(exc)
