@@ -100,29 +100,6 @@ def test_a_function_seen_before_loads_without_generating_its_code(tmp_path, monk
         generated.clear()
 
 
-def test_an_unoptimized_library_is_its_own_and_gives_the_same_numbers(tmp_path, monkeypatch):
-    """optimize=False (-O0) is a library of its own, by code and by content key (never the -O1 one loaded for it,
-    nor it for an -O1 request), and its numbers are the optimized library's to the bit."""
-    monkeypatch.setenv("SLINAV_CACHE", str(tmp_path / "cache"))
-    if compiled._compiler() is None:
-        pytest.skip("no C compiler")
-    built = []
-    real = compiled._build
-    monkeypatch.setattr(compiled, "_build", lambda cc, src, lib, key, tmp, level: built.append(level)
-                        or real(cc, src, lib, key, tmp, level))
-    x, p = np.array([0.3, -1.2, 2.0]), np.array([0.7, 0.1])
-    _fresh_process(monkeypatch)
-    fast, plain = compiled.compiled(_function()), compiled.compiled(_function(), optimize=False)
-    by_content = compiled.compiled_for("indexed", "c" * 20, _function, optimize=False)
-    assert built == ["-O1", "-O0"] and fast is not plain and by_content is plain
-    libraries = sorted(f.name for f in (tmp_path / "cache" / "compiled").glob("indexed-*.so"))
-    assert len(libraries) == 2
-    _fresh_process(monkeypatch)
-    assert compiled.compiled_for("indexed", "c" * 20, _function) is not None and built == ["-O1", "-O0"]
-    for a, b in zip(fast(x, p), plain(x, p)):
-        assert np.array_equal(np.asarray(a), np.asarray(b))
-
-
 def test_a_function_known_by_its_content_loads_without_being_built(tmp_path, monkeypatch):
     """compiled_for: a later process with the same content key loads the library without calling build (same
     numbers, to the bit); another content key, or a damaged index, builds and compiles as usual."""
@@ -171,8 +148,8 @@ def test_precompile_builds_the_libraries_the_od_problem_then_loads(tmp_path, mon
     _fresh_process(monkeypatch)
     built = []
     real = compiled._build
-    monkeypatch.setattr(compiled, "_build", lambda cc, src, lib, *rest: built.append(lib.name.split("-")[0])
-                        or real(cc, src, lib, *rest))
+    monkeypatch.setattr(compiled, "_build", lambda cc, src, lib, key, tmp: built.append(lib.name.split("-")[0])
+                        or real(cc, src, lib, key, tmp))
     et0, et1 = scenario.arc_bounds(problem_a, run)
     odproblem.precompile(problem_a, run, et0, et1)
     assert built == ["ref", "ng_sc", "lin_step", "lin_accelerometer"]

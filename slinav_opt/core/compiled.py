@@ -39,14 +39,8 @@ def _compiler() -> str | None:
     return shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
 
 
-def compiled(fn: ca.Function, optimize: bool = True) -> ca.Function:
+def compiled(fn: ca.Function) -> ca.Function:
     """fn as a compiled external Function with the same name and signature (or fn itself if that cannot be).
-
-    optimize=False compiles without optimization (-O0, else -O1): for code whose evaluation costs no more
-    unoptimized and that a cold run waits for (the truth's right-hand side: gcc takes 1.5 instead of 3.8 s, the
-    4-day orbit's 9,266 evaluations and its record as long). Plate models are 2-2.5 times slower unoptimized and
-    keep -O1. On x86-64 both levels give the same numbers to the bit (no fused multiply-adds on the baseline
-    target, no unsafe arithmetic at any level): a cold main job's truth, observations and estimate are identical.
 
     Every library is written with a seal (``.so.sha256``: its key and checksum) and checked against it before it is
     loaded: a truncated, damaged or swapped library is rebuilt with one warning, never loaded (loading a damaged
@@ -60,9 +54,7 @@ def compiled(fn: ca.Function, optimize: bool = True) -> ca.Function:
     if cc is None or folder is None:
         return fn
     out_dir = Path(folder) / "compiled"
-    level = "" if optimize else "-O0"
     serial = _serial_key(fn)
-    serial = serial and serial + level.replace("-", "")
     known = _known_library(out_dir, fn.name(), serial)
     if known is not None:
         return known
@@ -72,7 +64,7 @@ def compiled(fn: ca.Function, optimize: bool = True) -> ca.Function:
         gen.add(fn)
         gen.generate(tmp + os.sep)
         code = src.read_bytes()
-        key = hashlib.sha256(code + ca.__version__.encode() + level.encode()).hexdigest()[:20]
+        key = hashlib.sha256(code + ca.__version__.encode()).hexdigest()[:20]
         if key in _LOADED:
             return _remember(out_dir, fn.name(), serial, key, _LOADED[key])
         lib = out_dir / f"{fn.name()}-{key}.so"
@@ -83,7 +75,7 @@ def compiled(fn: ca.Function, optimize: bool = True) -> ca.Function:
 
                 with FileLock(str(lib) + ".lock"):
                     if not _sealed(lib, key, warn=True):
-                        if not _build(cc, src, lib, key, Path(tmp), level or "-O1"):
+                        if not _build(cc, src, lib, key, Path(tmp)):
                             return fn
         except OSError as exc:
             cache.warn(f"cannot keep compiled model code in {out_dir} ({exc.strerror or exc}); using it uncompiled "
@@ -93,8 +85,8 @@ def compiled(fn: ca.Function, optimize: bool = True) -> ca.Function:
     return fn if ext is None else _remember(out_dir, fn.name(), serial, key, ext)
 
 
-def compiled_for(name: str, content: str, build, optimize: bool = True) -> ca.Function:
-    """compiled(build(), optimize) without calling build when a library of the same content was compiled before.
+def compiled_for(name: str, content: str, build) -> ca.Function:
+    """compiled(build()) without calling build when a library of the same content was compiled before.
 
     content: a key the caller derives from everything the Function is made of (its data and the code that builds
     it). Building the truth's symbolic model (a 16x16 field, a few hundred plates) costs more than loading its
@@ -105,11 +97,11 @@ def compiled_for(name: str, content: str, build, optimize: bool = True) -> ca.Fu
     if _compiler() is None or folder is None:
         return build()
     out_dir = Path(folder) / "compiled"
-    serial = "c" + content + ("" if optimize else "O0")
+    serial = "c" + content
     known = _known_library(out_dir, name, serial)
     if known is not None:
         return known
-    ext = compiled(build(), optimize)
+    ext = compiled(build())
     key = next((k for k, f in _LOADED.items() if f is ext), None)
     return ext if key is None else _remember(out_dir, name, serial, key, ext)
 
@@ -205,9 +197,9 @@ def _sealed(lib: Path, key: str, warn: bool = False) -> bool:
     return False
 
 
-def _build(cc: str, src: Path, lib: Path, key: str, tmp: Path, level: str = "-O1") -> bool:
+def _build(cc: str, src: Path, lib: Path, key: str, tmp: Path) -> bool:
     part = tmp / lib.name
-    proc = subprocess.run([cc, "-shared", "-fPIC", level, str(src), "-o", str(part), "-lm"], capture_output=True, text=True)
+    proc = subprocess.run([cc, "-shared", "-fPIC", "-O1", str(src), "-o", str(part), "-lm"], capture_output=True, text=True)
     if proc.returncode != 0:
         if not _WARNED:
             _WARNED.append(proc.stderr)

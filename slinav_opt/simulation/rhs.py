@@ -116,7 +116,7 @@ class StateRhs:
         content = models.content_digest(mdl, body, name, cache.code_digest(), ca.__version__)
         with ThreadPoolExecutor(1) as pool:  # the C compiler (a cold cache) runs while numba compiles (a new install)
             fn = pool.submit(compiled.compiled_for, name, content, lambda: models.state_acceleration_function(
-                mdl, dynamics.gravity_function(mdl.gravity, body, f"{mdl.name}_gravity"), name), optimize=False)
+                mdl, dynamics.gravity_function(mdl.gravity, body, f"{mdl.name}_gravity"), name))
             self._warm_geometry(float(et_span_s[0]))
             self._fn = fn.result()
         self._acc = compiled.Evaluator(self._fn)
