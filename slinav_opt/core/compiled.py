@@ -118,6 +118,12 @@ def _load(name: str, lib: Path, key: str, warn: bool = True) -> ca.Function | No
     return ext
 
 
+def function_digest(fn: ca.Function) -> str | None:
+    """A content key of an SX Function (its serialization's hash; None for other Functions): for compiled_for
+    keys of Functions built from it."""
+    return _serial_key(fn)
+
+
 def _serial_key(fn: ca.Function) -> str | None:
     """A hash of the serialized SX Function (None otherwise: then the code is generated). Only an SX Function
     serializes faster than its code is generated (a 5,760-interval mapaccum serializes in three times as long)."""

@@ -66,16 +66,24 @@ def utc_second_grid(et_start_s: float, et_end_s: float, step_s: float) -> np.nda
 
     They are str2et of their own ISO strings, so writing them as UTC with
     microseconds and reading them back returns the same doubles. Kept per
-    process (a study's groups ask for the same grid; 5,760 str2et calls each).
+    process and in the cache (5,760 str2et calls, a fifth of a second, every run).
     """
     return _utc_second_grid(float(et_start_s), float(et_end_s), float(step_s)).copy()
 
 
 @functools.lru_cache(maxsize=32)
 def _utc_second_grid(et_start_s: float, et_end_s: float, step_s: float) -> np.ndarray:
-    from datetime import datetime, timedelta
+    from . import cache
 
     load_kernels()
+    key = cache.content_key("utc_second_grid", {"et_s": [et_start_s, et_end_s, step_s],
+                                                 "kernels": cache.files_stamp(standard_kernels())})
+    return cache.cached(key, lambda: _str2et_grid(et_start_s, et_end_s, step_s))
+
+
+def _str2et_grid(et_start_s: float, et_end_s: float, step_s: float) -> np.ndarray:
+    from datetime import datetime, timedelta
+
     first = datetime.fromisoformat(sp.et2utc(float(et_start_s), "ISOC", 0))
     if et_from_utc(first.isoformat()) < et_start_s - 1e-6:
         first += timedelta(seconds=1)

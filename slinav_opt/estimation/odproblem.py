@@ -131,12 +131,20 @@ def precompile(problem, run, et_start_s: float, et_end_s: float) -> None:
     filt, _body, grav, step, gm_nom = _filter_step(problem, run, et_start_s)
     n_params = len(_param_setup(problem, run)[0])
     n_nodes = len(ephemeris.utc_second_grid(et_start_s, et_end_s, run.batch.node_step_s))
-    compiled.compiled(step.mapaccum("ref", n_nodes - 1))  # needed first: the reference, right after the truth
+    _accumulated_step(step, n_nodes - 1)  # needed first: the reference, right after the truth
     models.ng_function(filt.plates).fn  # the filter's non-gravitational model along the reference
     compiled.compiled(_step_jacobian(_step_full(step, dynamics.env_width(run.batch.substeps), gm_nom, n_params)))
     for name in run.measurements:
         fn = observables.delta_v_function() if name == "accelerometer" else _DSN_FUNCTIONS[name](grav)
         compiled.compiled(_measurement_linearizer(_uniform(name, fn, gm_nom, MENV_WIDTH[name], n_params), n_params))
+
+
+def _accumulated_step(step: ca.Function, n: int) -> ca.Function:
+    """The step accumulated over n intervals (the reference's propagation), compiled; found by the step's content
+    without building the mapaccum (a quarter of a second for 5,760 intervals) when it was compiled before."""
+    digest = compiled.function_digest(step)
+    build = lambda: step.mapaccum("ref", n)  # noqa: E731
+    return compiled.compiled(build()) if digest is None else compiled.compiled_for("ref", f"{digest}n{n}", build)
 
 
 def _uniform(fn_kind: str, fn: ca.Function, gm_nominal: float, menv_len: int, n_params: int) -> ca.Function:
@@ -245,7 +253,7 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
     def accumulated():
         """The arc's accumulated step, compiled (3x faster than the virtual machine, same bits); only a problem
         that propagates its own reference builds it."""
-        return compiled.Bulk(compiled.compiled(step.mapaccum("ref", len(et_nodes) - 1)))
+        return compiled.Bulk(_accumulated_step(step, len(et_nodes) - 1))
 
     def propagate(a_ng_st):
         dcm_mid = np.transpose(att["mid"], (0, 2, 1)) if att else np.broadcast_to(np.eye(3), (len(mid), 3, 3))
