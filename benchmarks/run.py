@@ -155,9 +155,10 @@ def scipy_least_squares(prob, x0_guess):
 def solve_arc(problem, run, label, with_ipopt=True):
     out = {}
     et0, et1 = scenario.arc_bounds(problem, run)
-    t = T()
-    fresh = truth.simulate(problem, et0, et1)  # always propagated here: the cache below may hold an older one
-    out["truth_s"] = T() - t
+    for key in ("truth_first_s", "truth_s"):  # the first in a process also imports the integrator, loads kernels
+        t = T()
+        fresh = truth.simulate(problem, et0, et1)  # always propagated here: the cache below may hold an older one
+        out[key] = T() - t
     out["truth_rhs_evaluations"] = fresh.stats["rhs_evaluations"]
     del fresh
     t = T()

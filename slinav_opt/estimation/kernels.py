@@ -1,6 +1,6 @@
 """numba's on-disk cache of the filter chain's kernels (chain.py), and filling it on the first run.
 
-The kernels compile once per install (~12 s of numba JIT) and are then
+The kernels compile once per install (~9.5 s of numba JIT) and are then
 loaded from numba's cache. On the first run the commands start that compile
 in a second process, on the other core, while the truth propagates; the
 estimators wait for it (await_background) rather than compiling the same
@@ -51,7 +51,7 @@ def _cache_writable() -> bool:
 
 
 def compile_in_background() -> None:
-    """The first run after an install: compile the kernels (~12 s of numba JIT) in another process, on the other
+    """The first run after an install: compile the kernels (~9.5 s of numba JIT) in another process, on the other
     core, while this one propagates the truth. They land in numba's on-disk cache, where this process finds them
     when it reaches the filter; if it gets there first it compiles them itself, as it would have anyway."""
     if os.environ.get("SLINAV_KERNEL_WARMER") or _WARMER or kernels_cached() or not _cache_writable():
