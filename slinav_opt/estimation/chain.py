@@ -172,6 +172,19 @@ def _symmetrize(M, n):
 
 
 @njit(cache=True)
+def _mean_row(A, B, C, k, r, m, ne, start):
+    """Row r of the propagated mean: start + A[k] x + B[k] w + C[k] p (m = [x, w, p]), summed in that order."""
+    s = start
+    for j in range(6):
+        s += A[k, r, j] * m[j]
+    for j in range(3):
+        s += B[k, r, j] * m[6 + j]
+    for j in range(ne):
+        s += C[k, r, j] * m[9 + j]
+    return s
+
+
+@njit(cache=True)
 def _put(m_to, m, P_to, P, n):
     """m_to[:] = m and P_to[:, :] = P, as loops: numba's array assignment compiles its shape checks' messages
     (seconds on every install)."""
@@ -292,14 +305,7 @@ def _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q, edit_sigma):
             break
         # propagation: x' = A x + B w + C p + defect, w' fresh (mean w_next, variance q), p' = p
         for r in range(6):
-            s = defect[k, r]
-            for j in range(6):
-                s += A[k, r, j] * m[j]
-            for j in range(3):
-                s += B[k, r, j] * m[6 + j]
-            for j in range(ne):
-                s += C[k, r, j] * m[9 + j]
-            m_new[r] = s
+            m_new[r] = _mean_row(A, B, C, k, r, m, ne, defect[k, r])
             for c in range(n):
                 Y[r, c] = 0.0
             for j in range(6):
@@ -424,14 +430,7 @@ def _consider_one(A, B, C, Cj, H, keep, K_rows, bounds, hp, G, smooth):
         if k == N:
             break
         for r in range(6):
-            s = 0.0
-            for j in range(6):
-                s += A[k, r, j] * m[j]
-            for j in range(3):
-                s += B[k, r, j] * m[6 + j]
-            for j in range(ne):
-                s += C[k, r, j] * m[9 + j]
-            m_new[r] = s + Cj[k, r]
+            m_new[r] = _mean_row(A, B, C, k, r, m, ne, 0.0) + Cj[k, r]
         for r in range(6):
             m[r] = m_new[r]
             if r < 3:
