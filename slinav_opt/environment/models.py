@@ -282,7 +282,7 @@ def state_acceleration_function(models: ModelSet, gravity: ca.Function, name: st
     """(r_eme_m, w_rad, gm_m3ps2, geometry) -> (a_eme_mps2, gm, sh, third_body, srp, albedo, infrared, thermal):
     the total acceleration of one state and its parts, all EME2000.
 
-    The same force models and the same assembly as gravity plus ng_accelerations_sc (rotated to EME2000), with
+    Gravity plus the plate model's ng_function, which ng_accelerations_sc evaluates too (rotated to EME2000), with
     what only numba kernels compute (the dish's lit facets and bounce, Bennu's light; the attitude) as the
     geometry input (geometry_width): the truth's right-hand side in one compiled call.
     """
@@ -298,19 +298,20 @@ def state_acceleration_function(models: ModelSet, gravity: ca.Function, name: st
     s_eme = to_sun / d_sun
     s_sc = ca.mtimes(dcm, s_eme)
     p = forces.solar_pressure_npm2(d_sun) * forces.cylindrical_shadow(r, s_eme, models.body_radius_m)
-    lit = ca.vertcat(ca.SX.ones(models.dish["first"]), lit_dish) if models.self_shadowing else None
-    srp = forces.plate_acceleration_sc(plates, s_sc, p, lit)
+    n_plates = len(plates.areas_m2)
+    lit = ca.vertcat(ca.SX.ones(models.dish["first"]), lit_dish) if models.self_shadowing else ca.SX.ones(n_plates)
+    e_alb = e_ir = 0.0
+    if models.albedo_enabled:
+        flux = SOLAR_FLUX_1AU_WPM2 * (AU_M / ca.norm_2(sun)) ** 2
+        e_alb = models.albedo * flux * light / SPEED_OF_LIGHT_MPS
+        e_ir = (1.0 - models.albedo) * flux * light / SPEED_OF_LIGHT_MPS
+    srp, thermal, albedo, infrared = ng_function(plates).symbolic(  # ng_accelerations_sc's assembly, symbolically
+        s_sc, p, lit, models.thermal_recoil_fraction, ca.mtimes(dcm, d_eme), e_alb, e_ir)
     if models.single_bounce:
         srp = srp + bounce * (p / plates.mass_kg)
     total = srp
-    albedo = infrared = ca.SX.zeros(3)
     if models.albedo_enabled:
-        flux = SOLAR_FLUX_1AU_WPM2 * (AU_M / ca.norm_2(sun)) ** 2
-        per_pressure = forces.plate_acceleration_sc(plates, ca.mtimes(dcm, d_eme), 1.0, array_normal_sc=s_sc)
-        albedo = (models.albedo * flux * light / SPEED_OF_LIGHT_MPS) * per_pressure
-        infrared = ((1.0 - models.albedo) * flux * light / SPEED_OF_LIGHT_MPS) * per_pressure
         total = total + albedo + infrared
-    thermal = forces.thermal_recoil_sc(plates, s_sc, p, models.thermal_recoil_fraction, lit)
     total = total + thermal
     a = a_gm + a_sh + a_sun + ca.mtimes(dcm.T, total)
     parts = {"gm": a_gm, "sh": a_sh, "third_body": a_sun, "srp": srp, "albedo": albedo, "infrared": infrared,
