@@ -249,3 +249,25 @@ def test_evaluator_is_safe_across_threads():
         sys.setswitchinterval(interval)
     for v, g in zip(inputs * 20, got):
         assert np.array_equal(g, np.cumsum(np.sin(v)))
+
+
+def test_kernels_take_one_argument_type_whatever_arrays_they_are_given():
+    """kernel_array: a writable C float array passes as it is; read-only, strided or integer input becomes one. A
+    kernel fed read-only broadcast views and plain arrays alike compiles one signature, not two."""
+    from slinav_opt.core.arrays import kernel_array
+
+    a = np.zeros((4, 3))
+    assert kernel_array(a) is a
+    view = np.broadcast_to(np.ones(3), (4, 3))
+    for x in (view, a.T, np.arange(6).reshape(2, 3)):
+        y = kernel_array(x)
+        assert y.flags.c_contiguous and y.flags.writeable and y.dtype == np.float64 and np.array_equal(y, x)
+    facets = models._sphere_facets(250.0, 200)  # read-only, shared
+    r = np.array([[1000.0, 200.0, -50.0]])
+    sun = np.array([[0.6, 0.8, 0.0]])
+    plain = forces.body_radiation_sources(r, sun, *(v.copy() for v in facets), 1361.0, 0.044)
+    shared = forces.body_radiation_sources(np.broadcast_to(r, (1, 3)), np.broadcast_to(sun, (1, 3)), *facets,
+                                           np.float64(1361.0), 0.044)
+    for p, s in zip(plain, shared):
+        assert np.array_equal(p, s)
+    assert len(forces._body_light.signatures) == 1

@@ -12,5 +12,8 @@ import numpy as np
 
 
 def kernel_array(x, dtype=float) -> np.ndarray:
-    """x as a C-contiguous, writable array of dtype (copied only when it is not one already)."""
+    """x as a C-contiguous, writable array of dtype (copied only when it is not one already; such an x is returned
+    as it is without np.require's ~2 us, which the truth's right-hand side would pay at every call)."""
+    if type(x) is np.ndarray and x.dtype == dtype and x.flags.c_contiguous and x.flags.writeable:
+        return x
     return np.require(x, dtype=dtype, requirements=["C", "W"])
