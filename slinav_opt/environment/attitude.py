@@ -275,7 +275,6 @@ def _earth_many(r, earth, sun, secondary, out):
 SECONDARY_CODE = {"nadir": 0, "sun": 1, "anti_sun": 2}
 
 
-
 @dataclass(frozen=True)
 class AttitudeSchedule:
     """When the spacecraft is in which attitude; the DCM follows from geometry at each time."""

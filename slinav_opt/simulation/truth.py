@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.hermite import CubicHermite
 from ..environment import dynamics, ephemeris, models
 from ..environment.attitude import EARTH, IMAGING, SCIENCE, SLEW, AttitudeSchedule
 from ..formats import spice_kernels
-from ..core.hermite import CubicHermite
 from . import rhs as rhs_module
 
 
