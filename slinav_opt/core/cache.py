@@ -76,7 +76,7 @@ def truth_key(problem, et_start_s: float, et_end_s: float) -> str:
         files.append(problem.resolve(eph.spk_path))
     d["files"] = [file_digest(f) for f in files]
     d["arc_et_s"] = [round(et_start_s, 6), round(et_end_s, 6)]
-    d["version"] = [__version__, FORMAT, _code_digest()]
+    d["version"] = [__version__, FORMAT, code_digest()]
     return digest(d, 24)
 
 
@@ -85,13 +85,8 @@ _CODE: list[str] = []
 
 
 def code_digest() -> str:
-    """Hash of the code of the packages a truth world is computed by (what any truth-side product depends on)."""
-    return _code_digest()
-
-
-def _code_digest() -> str:
-    """Hash of every module of the packages a truth world is computed by: a changed model never reads a stale
-    cache (no hand-kept list of files to forget one from)."""
+    """Hash of every module of the packages a truth world is computed by (what any truth-side product depends on):
+    a changed model never reads a stale cache (no hand-kept list of files to forget one from)."""
     if not _CODE:
         root = Path(__file__).resolve().parents[1]
         h = hashlib.sha256()
