@@ -1,4 +1,4 @@
-"""compiled.Bulk: a Function evaluated through numpy buffers gives the numbers of calling it, to the bit."""
+"""compiled.Bulk, Blocks: a Function evaluated through numpy buffers gives the numbers of calling it, to the bit."""
 
 import casadi as ca
 import numpy as np
@@ -48,6 +48,22 @@ def test_bulk_results_are_fresh_arrays():
 def test_bulk_refuses_a_wrong_shape_with_its_name():
     with pytest.raises(ValueError, match=r"shape \(3, 3\) where 3x4"):
         compiled.Bulk(_mapped(4))(np.ones((3, 3)), np.ones((2, 4)))
+
+
+def test_blocks_give_the_whole_map_to_the_bit():
+    """map(m) by blocks (with a short last one) = one Evaluator of map(m): every output, every sample, every bit."""
+    x, m = ca.SX.sym("x", 3), ca.SX.sym("m", 2, 2)
+    f = ca.Function("f", [x, m], [ca.sin(x) * ca.trace(m), ca.vec(m @ m.T), ca.exp(x[0]) / (1 + ca.sumsqr(x))])
+    n = 23
+    rng = np.random.default_rng(5)
+    values = [rng.normal(size=n * 3), rng.normal(size=n * 4)]  # (n, k) row by row
+    whole = compiled.Evaluator(f.map(n))(*values)
+    sizes = []
+    blocks = compiled.Blocks(f, n, lambda k: sizes.append(k) or compiled.Evaluator(f.map(k)), 5)
+    assert sorted(sizes) == [3, 5]  # four full blocks and the rest, each size built once
+    got = blocks(*values)
+    assert [g.shape for g in got] == [w.shape for w in whole]
+    assert all(np.array_equal(g, w) for g, w in zip(got, whole))
 
 
 def _fresh_process(monkeypatch):

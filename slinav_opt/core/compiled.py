@@ -254,6 +254,32 @@ class Evaluator:
             return [r.copy() for r in self._res]
 
 
+class Blocks:
+    """map(m) of a one-sample Function, evaluated as Evaluators of at most `block` samples each: the calling
+    convention of Evaluator on map(m) (inputs (m * k,) row by row, outputs (m * size,) row by row) and the same
+    numbers to the bit (each sample is one call of fn either way).
+
+    CasADi builds a map's dense sparsity patterns in O(m x inputs): map(20000) of the truth's plate model (206
+    inputs a sample) takes a quarter of a second to create, map(1024) a hundredth, and the per-call overhead of the
+    blocks is microseconds."""
+
+    def __init__(self, fn: ca.Function, m: int, evaluator_for, block: int):
+        self._m = m
+        self._parts = [(lo, min(m, lo + block)) for lo in range(0, m, block)]
+        self._evaluators = {n: evaluator_for(n) for n in {hi - lo for lo, hi in self._parts}}
+        self._k_in = [fn.nnz_in(i) for i in range(fn.n_in())]
+        self._k_out = [fn.nnz_out(j) for j in range(fn.n_out())]
+
+    def __call__(self, *values):
+        values = [np.asarray(v, dtype=float) for v in values]
+        outs = [np.empty(self._m * k) for k in self._k_out]
+        for lo, hi in self._parts:
+            res = self._evaluators[hi - lo](*(v[lo * k:hi * k] for v, k in zip(values, self._k_in, strict=True)))
+            for o, r, k in zip(outs, res, self._k_out):
+                o[lo * k:hi * k] = r
+        return outs
+
+
 class Bulk:
     """A (mapped) Function evaluated straight from and into numpy arrays: no DM on either side.
 

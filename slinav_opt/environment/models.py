@@ -185,8 +185,12 @@ def _plate_key(plates: forces.PlateModel) -> str:
     return _KEYS[id(plates)][1]
 
 
+MAP_BLOCK = 1024  # samples a mapped call of a _Batched evaluates at most (compiled.Blocks)
+
+
 class _Batched:
-    """A Function evaluated over m samples at once, its map built once per m (building one costs ~20 ms).
+    """A Function evaluated over m samples at once, its map built once per m (up to MAP_BLOCK samples; more by
+    blocks of it).
 
     fn is what is evaluated: compiled on first use (a C compile of ~1.5 s per plate
     model, then kept on disk), so a function never evaluated is never compiled;
@@ -206,9 +210,12 @@ class _Batched:
             self._fn = compiled.compiled(self.symbolic)
         return self._fn
 
-    def evaluator(self, m: int) -> compiled.Evaluator:
+    def evaluator(self, m: int) -> compiled.Evaluator | compiled.Blocks:
         """map(m) on preallocated buffers (see compiled.Evaluator): for m samples of (k,) inputs, pass (m, k)
-        arrays flattened row by row; each output comes back as (m * size,), row by row."""
+        arrays flattened row by row; each output comes back as (m * size,), row by row. Beyond MAP_BLOCK
+        samples, by blocks (compiled.Blocks: a large map costs more to create than to evaluate)."""
+        if m > MAP_BLOCK:
+            return compiled.Blocks(self.fn, m, self.evaluator, MAP_BLOCK)
         with self._lock:
             ev = self._evaluators.pop(m, None) or compiled.Evaluator(self.fn if m == 1 else self.map(m))
             self._evaluators[m] = ev  # most recent last: a few buffers of up to ~30 MB each are kept
