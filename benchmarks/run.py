@@ -88,6 +88,51 @@ def main_jobs() -> dict:
     return fig
 
 
+FLOOR_SNIPPETS = {  # what every process of a command pays before its own work, each alone in a fresh process
+    "floor_python_s": "pass",
+    "floor_imports_s": "import numpy, casadi, spiceypy, slinav_opt.app.cli",
+    "floor_numba_s": "from slinav_opt.estimation import kernels; kernels.warm()",
+    "floor_matplotlib_s": "import io; from slinav_opt.core.plotting import figure; fig, ax = figure(); "
+                          "ax.plot([0, 1], '.', label='x'); ax.legend(); fig.savefig(io.BytesIO(), format='png')",
+}
+
+
+def floors() -> dict:
+    """The fixed costs a command-line run cannot go below, each the fastest of three fresh processes: the
+    interpreter; the command's imports; numba's one-time set-up with the filter chain's kernels loaded from its
+    cache (a tiny chain through chain.run); a first figure (matplotlib's Figure, Agg and fonts). And the chain's
+    kernels compiled with an empty numba cache (chain_jit_s), which the first run after an install pays."""
+    def fastest(code, env_extra=None, runs=3):
+        best = float("inf")
+        for _ in range(runs):
+            t = T()
+            subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT, env={**os.environ, **(env_extra or {})},
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            best = min(best, T() - t)
+        return best
+
+    fastest(FLOOR_SNIPPETS["floor_numba_s"], runs=1)  # numba's default cache holds the kernels from here on
+    fig = {k: fastest(code) for k, code in FLOOR_SNIPPETS.items()}
+    with tempfile.TemporaryDirectory() as tmp:
+        fig["chain_jit_s"] = fastest(FLOOR_SNIPPETS["floor_numba_s"], {"NUMBA_CACHE_DIR": tmp}, runs=1)
+    return fig
+
+
+def floor_bounds(fig: dict) -> dict:
+    """Lower bounds on the main job (s), from the floors and the same run's stages, each taken as if everything
+    else were free: a rerun cannot finish before the longer of its imports and numba's set-up, plus the estimate
+    (no file written); a cold run imports, compiles the truth's model code (compile_s) and propagates it (truth_s)
+    before its observations exist; the first run after an install cannot estimate before the chain's kernels
+    have compiled, in a second process at best, beside the imports, the compile and the truth."""
+    ready = max(fig["floor_imports_s"], fig["floor_numba_s"])
+    bounds = {"main_job_warm_s": ready + fig["batch_total_s"]}
+    if fig.get("compile_s") is not None:
+        truth_done = fig["floor_imports_s"] + fig["compile_s"] + fig["truth_s"]  # numba's set-up may hide in the compile
+        bounds["main_job_s"] = truth_done + fig["batch_total_s"]
+        bounds["main_job_first_run_s"] = max(truth_done, fig["chain_jit_s"]) + fig["batch_total_s"]
+    return bounds
+
+
 def scipy_least_squares(prob, x0_guess):
     """What a user would otherwise write: scipy's trust-region-reflective least squares, single shooting.
 
@@ -242,6 +287,9 @@ def main() -> int:
     fig["per_interval_ratio_days"] = [1, last]
     fig["scaling"] = {str(d): {k: s[k] for k in ("intervals", "batch_total_s", "batch_iterations", "peak_rss_mb")}
                       for d, s in scaling.items()}
+    fig.update(floors())
+    print("floors (fastest of 3 fresh processes): " + ", ".join(
+        f"{k} {fig[k]:.2f} s" for k in (*FLOOR_SNIPPETS, "chain_jit_s")), flush=True)
     fig["batch_vs_ipopt_ratio"] = fig["batch_total_s"] / fig["batch_ipopt_total_s"]
     fig["batch_vs_scipy_ratio"] = fig["batch_total_s"] / fig["scipy_ls_s"]
     base = fig["batch_total_s"]
@@ -249,9 +297,13 @@ def main() -> int:
                   "write_s", "estimate_stage_s")
     fig["ratios_to_batch_total"] = {k: fig[k] / base for k in ratio_keys if fig.get(k) is not None}
     fig["goals_to_batch_total"] = {k: g for k, g in GOALS.items() if k in fig["ratios_to_batch_total"]}
+    fig["floor_bounds_s"] = floor_bounds(fig)
+    fig["floor_bounds_to_batch_total"] = {k: v / base for k, v in fig["floor_bounds_s"].items()}
     print("against batch_total_s (goal): " + ", ".join(
         f"{k} {v:.2f}x" + (f" ({'met' if v <= GOALS[k] else 'not met'}: <= {GOALS[k]:g}x)" if k in GOALS else "")
         for k, v in fig["ratios_to_batch_total"].items()))
+    print("lower bounds from the floors against batch_total_s (goal): " + ", ".join(
+        f"{k} {v:.2f}x ({GOALS[k]:g}x)" for k, v in fig["floor_bounds_to_batch_total"].items()))
     print("batch time per interval relative to 1 day: " + ", ".join(f"{d} d {per[d] / per[1]:.2f}" for d in sorted(per)))
     print(f"batch (default) / IPOPT + MUMPS = {fig['batch_vs_ipopt_ratio']:.2f}; batch / scipy least_squares = "
           f"{fig['batch_vs_scipy_ratio']:.2f}; node positions differ by {fig['solver_max_position_diff_m']:.2e} m")
