@@ -395,6 +395,44 @@ def test_a_too_short_arc_is_exit_2_for_run_and_for_every_study_cell(tmp_path, ca
     assert not (tmp_path / "out").exists() and not (tmp_path / "st").exists()
 
 
+def test_a_run_that_fails_its_checks_stops_the_work_started_ahead(tmp_path, capsys, monkeypatch):
+    """The model code compiles beside the input checks (kernels.py); a run those checks refuse stops it."""
+    from slinav_opt.estimation import kernels
+
+    started = []
+
+    def ahead(problem, run, et0, et1):
+        child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+        started.append(child)
+        kernels._PRECOMPILER.append(child)
+
+    monkeypatch.setattr(kernels, "precompile_in_background", ahead)
+    monkeypatch.setattr(cache, "has_entry", lambda key: False)  # this arc's truth not propagated yet, whatever ran
+    code, err = _main(["run", RUN_A, "--hours", 1, "--out", tmp_path / "out"], capsys)  # no DSN pass in the hour
+    assert code == 2
+    _one_line(err, "range")
+    assert len(started) == 1 and started[0].poll() is not None  # started before the checks, stopped by their failure
+    assert not kernels._PRECOMPILER
+
+
+def test_a_compiling_child_stopped_by_sigterm_stops_its_compiler(tmp_path):
+    """SIGTERM ends a compiling child as an exception would: the compiler it waits for (here a sleep) is killed and
+    reaped with it, not left running."""
+    ready = tmp_path / "ready"
+    code = ("import subprocess, sys, threading; from slinav_opt.estimation import kernels; kernels._ended_by_sigterm(); "
+            "threading.Timer(0.5, lambda: open(sys.argv[1], 'w').write('x')).start(); subprocess.run(['sleep', '60'])")
+    child = subprocess.Popen([sys.executable, "-c", code, str(ready)], cwd=ROOT)
+    deadline = time.time() + 60
+    while not ready.exists() and time.time() < deadline:
+        time.sleep(0.05)
+    sleepers = subprocess.run(["pgrep", "-P", str(child.pid)], capture_output=True, text=True).stdout.split()
+    assert len(sleepers) == 1
+    child.terminate()
+    assert child.wait(timeout=30) == 143
+    with pytest.raises(ProcessLookupError):
+        os.kill(int(sleepers[0]), 0)
+
+
 def test_no_pass_inside_the_arc_is_exit_2_naming_the_file_key_and_cell(tmp_path, capsys):
     code, err = _main(["run", RUN_A, "--hours", 1, "--out", tmp_path / "out"], capsys)
     assert code == 2

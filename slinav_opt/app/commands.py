@@ -228,18 +228,25 @@ def _timed_od_problem(sc, timings):
     return prob
 
 
-def _warm_filter_kernels(problem=None, run=None) -> None:
-    """Input checked, work ahead on the other core: the filter's compiled kernels if this is the first run after an
-    install, and the OD problem's model code if the truth must be propagated (kernels.py)."""
+def _checked_with_work_ahead(args, problem, run):
+    """_prechecked, with the work ahead already started on the other core (kernels.py): the filter's compiled
+    kernels if this is the first run after an install, and the OD problem's model code if the truth must be
+    propagated. The input checks (the arc's ephemeris, the planned passes) then run beside that work, and stop it
+    if they fail."""
     from ..core import cache
     from ..estimation import kernels
     from ..simulation import scenario
 
-    kernels.compile_in_background()
-    if run is not None and not run.truthless and run.truth_kernels is None:
-        et0, et1 = scenario.arc_bounds(problem, run)
-        if not cache.has_entry(cache.truth_key(problem, et0, et1)):
-            kernels.precompile_in_background(problem, run, et0, et1)
+    try:
+        kernels.compile_in_background()
+        if not run.truthless and run.truth_kernels is None:
+            et0, et1 = scenario.arc_bounds(problem, run)
+            if not cache.has_entry(cache.truth_key(problem, et0, et1)):
+                kernels.precompile_in_background(problem, run, et0, et1)
+        return _prechecked(problem, run, _where(args, args.config))
+    except BaseException:
+        kernels.stop_background()
+        raise
 
 
 def _cmd_run(args) -> int:
@@ -247,12 +254,12 @@ def _cmd_run(args) -> int:
 
     t0 = time.perf_counter()
     run, problem = _load_problem_and_run(args, None, args.config)
-    checked = _prechecked(problem, run, _where(args, args.config))
     if getattr(args, "method", "monte-carlo") == "covariance":
         from .covariance_command import run_covariance
 
+        _prechecked(problem, run, _where(args, args.config))
         return run_covariance(args, run, problem, t0)
-    _warm_filter_kernels(problem, run)
+    checked = _checked_with_work_ahead(args, problem, run)
     stages = {}
     with folder.OutputFolder(args.out) as out:
         sc = _timed_scenario(run, problem, stages, checked)
@@ -301,8 +308,7 @@ def _cmd_compare(args) -> int:
 
     t0 = time.perf_counter()
     run, problem = _load_problem_and_run(args, None, args.config)
-    checked = _prechecked(problem, run, _where(args, args.config))
-    _warm_filter_kernels(problem, run)
+    checked = _checked_with_work_ahead(args, problem, run)
     with folder.OutputFolder(args.out) as out:
         sc, prob = _timed_prepare(run, problem, {}, checked)
         results, rows = {}, []

@@ -9,13 +9,15 @@ kernels again. Nothing here is physics: the kernels are chain.py's.
 The model code a cold run needs after its truth's right-hand side (the truth's plate model for the
 accelerometer, then the OD problem's: the reference's accumulated step, the filter's plate model, the step's and
 the measurements' Jacobians; ~10 s of C compiling) is likewise compiled ahead, in another process, while the run
-compiles and propagates its truth (precompile_in_background).
+checks its input, then compiles and propagates its truth (precompile_in_background). Both are started before
+the input checks and stopped if those fail (stop_background).
 """
 
 from __future__ import annotations
 
 import os
 import pickle
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -64,6 +66,26 @@ def compile_in_background() -> None:
         pass  # no second process: the kernels compile in this one when needed
 
 
+def stop_background() -> None:
+    """The run failed its input checks: stop the compiles started for it (each child cleans up as it ends)."""
+    for procs in (_WARMER, _PRECOMPILER):
+        for child in procs:
+            if child.poll() is None:
+                child.terminate()
+        for child in procs:
+            try:
+                child.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                child.kill()
+        procs.clear()
+
+
+def _ended_by_sigterm() -> None:
+    """In a compiling child: SIGTERM ends it as an exception does (subprocess.run stops its compiler, temporary
+    folders go), never halfway through a library."""
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+
+
 def await_background() -> None:
     """A compile already under way in the background finishes sooner than one started here: wait for it."""
     while _WARMER:
@@ -78,6 +100,7 @@ def await_background() -> None:
 def warm() -> None:
     """Run the kernels once on a tiny chain, through chain.run() itself, so they compile for the argument types of
     real problems (one estimated and one considered parameter)."""
+    _ended_by_sigterm()
     N, npar = 3, 2
     rng = np.random.default_rng(0)
     eye = np.broadcast_to(np.eye(6), (N, 6, 6)).copy()
@@ -114,6 +137,7 @@ def _precompile_stdin() -> None:
     from ..environment import models
     from . import odproblem
 
+    _ended_by_sigterm()
     problem, run, et_start_s, et_end_s = pickle.loads(sys.stdin.buffer.read())
     models.ng_function(models.truth_models(problem).plates).fn  # the truth's accelerometer, right after its orbit
     odproblem.precompile(problem, run, et_start_s, et_end_s)
