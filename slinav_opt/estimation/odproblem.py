@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -399,9 +400,14 @@ def linearizers(prob: ODProblem):
     cached = prob.linearizer_cache.get("functions")
     if cached is not None and cached[0] == prob.gm_nominal:
         return cached[1]
-    step_map = compiled.Bulk(compiled.compiled(_step_jacobian(prob.step_full())).map(prob.n_intervals))
-    meas = [compiled.Bulk(compiled.compiled(_measurement_linearizer(blk.fn, prob.n_params)).map(len(blk.index)))
-            for blk in prob.blocks]
+    fns = [_step_jacobian(prob.step_full())] + [_measurement_linearizer(blk.fn, prob.n_params) for blk in prob.blocks]
+    with ThreadPoolExecutor(2) as pool:  # a cold cache: two compilers, this one from the last measurement back while
+        # the precompile process (kernels.py) goes forward from the step; they meet under the libraries' locks
+        order = [0, *range(len(fns) - 1, 0, -1)]
+        futures = dict(zip(order, (pool.submit(compiled.compiled, fns[i]) for i in order)))
+        libs = [futures[i].result() for i in range(len(fns))]
+    step_map = compiled.Bulk(libs[0].map(prob.n_intervals))
+    meas = [compiled.Bulk(lib.map(len(blk.index))) for lib, blk in zip(libs[1:], prob.blocks)]
     prob.linearizer_cache["functions"] = (prob.gm_nominal, (step_map, meas))
     return step_map, meas
 
