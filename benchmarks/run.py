@@ -79,10 +79,10 @@ def main_jobs() -> dict:
     fig["ephemeris_s"] = cold.get("truth_ephemeris_s")
     fig["compile_s"] = cold.get("truth_setup_s")  # the truth's model sets and their code, compiled on a cold cache
     fig["truth_integrate_s"] = cold.get("truth_propagation_s", 0.0) - cold.get("truth_setup_s", 0.0)
-    # write_s: what the run waits for its products after the estimate (the ones written beside it included, as
-    # scenario_files_wait_s); write_work_s: all the products' own time, wherever they were written
-    fig["write_s"] = warm["write_s"] + warm.get("scenario_files_wait_s", 0.0)
-    fig["write_work_s"] = warm["write_s"] + warm.get("scenario_files_s", 0.0)
+    # write_s: from the estimate to the last product (the wait for those written beside it included);
+    # scenario_files_s: the scenario files' own time, wherever they were written
+    fig["write_s"] = warm["write_s"]
+    fig["scenario_files_s"] = warm.get("scenario_files_s")
     fig["estimate_stage_s"] = warm["estimate_s"]
     fig["main_job_stages_cold_s"], fig["main_job_stages_warm_s"] = cold, warm
     return fig

@@ -1,6 +1,7 @@
 """The estimate's OEM (read back by an independent KVN reader written here) and SPK (read back by SPICE)."""
 
 import math
+import os
 from types import SimpleNamespace
 
 import numpy as np
@@ -163,6 +164,42 @@ def test_background_writer_is_stopped_when_its_block_fails(tmp_path):
             raise KeyError("the estimate failed")
     assert d._proc is None  # stopped and reaped, not left running
     assert not (tmp_path / "marker").exists()
+
+
+def _mark(folder, name, wait_s):
+    import time
+
+    time.sleep(wait_s)
+    with open(folder / name, "a") as fh:  # appended: a second call would show
+        fh.write(f"{os.getpid()}\n")
+    return name
+
+
+def test_shared_calls_are_each_made_once_by_whichever_process_gets_there(tmp_path):
+    """The writer takes calls from the front, the parent (idle) from the back, only those marked anywhere; each call
+    is made once. Without a writing process every call is made in place, by the first taker."""
+    import time
+
+    from slinav_opt.output import background
+
+    calls = [(False, _mark, (tmp_path, "a", 1.0)), (True, _mark, (tmp_path, "b", 0.0)), (True, _mark, (tmp_path, "c", 0.0))]
+    shared = background.Shared(calls)
+    writer = background.Deferred(shared.run_front)
+    time.sleep(0.3)  # the writer is inside its first (slow) call
+    assert shared.run_back() == ["c", "b"]
+    assert writer.result() == ["a"]
+    pids = {n: (tmp_path / n).read_text().split() for n in "abc"}
+    assert all(len(v) == 1 for v in pids.values())  # each call made once
+    assert pids["b"] == pids["c"] == [str(os.getpid())] != pids["a"]
+
+
+def test_shared_calls_without_a_writing_process(tmp_path, monkeypatch):
+    from slinav_opt.output import background
+
+    monkeypatch.setenv("SLINAV_BACKGROUND_WRITES", "off")
+    shared = background.Shared([(False, _mark, (tmp_path, "a", 0.0)), (True, _mark, (tmp_path, "b", 0.0))])
+    assert background.Deferred(shared.run_front).result() == ["a", "b"]
+    assert shared.run_back() == []
 
 
 def test_csv_floats_are_plain_numbers_with_every_digit(tmp_path):

@@ -480,3 +480,28 @@ def test_sigterm_of_a_study_says_what_it_kept(tmp_path):
     n = len(list((out / "runs").glob("*.json")))
     assert last.startswith("slinav-opt: terminated;") and f"{n} in all, are kept in {out / 'runs'}" in last, last
     assert not (out / "cells.csv").exists()
+
+
+def test_a_run_writes_the_same_files_whichever_process_writes_them(tmp_path, capsys, monkeypatch):
+    """The writing process slowed down in its first file: the run itself takes over the TDM and the truth kernels
+    (background.Shared), and every file is the one the writing process would have written, byte for byte."""
+    from slinav_opt.app import commands
+
+    args = ["run", RUN_A, "--hours", 12]
+    assert _main([*args, "--out", tmp_path / "usual"], capsys)[0] == 0
+    figure = commands._measurement_figure
+
+    def slow_figure(out, sc):
+        if os.getpid() != parent:  # the writing process
+            time.sleep(20)
+        return figure(out, sc)
+
+    parent = os.getpid()
+    monkeypatch.setattr(commands, "_measurement_figure", slow_figure)
+    taken = []
+    monkeypatch.setattr(commands, "_truth_kernel_files", lambda out, sc, f=commands._truth_kernel_files:
+                        (taken.append("kernels") if os.getpid() == parent else None) or f(out, sc))
+    assert _main([*args, "--out", tmp_path / "taken"], capsys)[0] == 0
+    assert taken == ["kernels"]  # written by the run, not its writer
+    for name in ("observations.tdm", "truth.bsp", "truth.bc", "truth.tsc", "measurements.png", "estimate.npz"):
+        assert (tmp_path / "taken" / name).read_bytes() == (tmp_path / "usual" / name).read_bytes(), name

@@ -126,33 +126,62 @@ def _where(args, path) -> str:
     return f"{path} (with --hours {args.hours:g})" if getattr(args, "hours", None) is not None else str(path)
 
 
+SCENARIO_FILES = ("observations.tdm", "measurements.png", "truth.bsp", "truth.bc", "truth.tsc")  # as listed
+
+
+def scenario_file_calls(out: Path, sc, tdm_units: str = "km") -> list[tuple[bool, object, tuple]]:
+    """The scenario files as (anywhere, call, args) (background.Shared), each call returning the names it wrote:
+    the measurement figure (drawn where matplotlib is loaded, not anywhere), the TDM, the truth kernels (if there
+    is a truth)."""
+    calls = [(False, _measurement_figure, (out, sc)), (True, _tdm_file, (out, sc, tdm_units))]
+    if sc.truth is not None:
+        calls.append((True, _truth_kernel_files, (out, sc)))
+    return calls
+
+
 def write_scenario_files(out: Path, sc, tdm_units: str = "km") -> list[str]:
     """observations.tdm, truth kernels (if there is a truth), a measurement plot: everything needed to re-check a run."""
+    return _listed(name for _, fn, args in scenario_file_calls(out, sc, tdm_units) for name in fn(*args))
+
+
+def _listed(names) -> list[str]:
+    names = set(names)
+    return [n for n in SCENARIO_FILES if n in names]
+
+
+def _measurement_figure(out: Path, sc) -> list[str]:
+    figures.plot_measurements(out / "measurements.png", sc)
+    return ["measurements.png"]
+
+
+def _tdm_file(out: Path, sc, tdm_units: str) -> list[str]:
     from ..formats import tdm
-    from ..simulation import truth
 
     files.write_text(out / "observations.tdm", tdm.format_tdm(sc.used, units=tdm_units,
                                                                  uplink_hz=sc.problem.tracking.uplink_hz))
-    figures.plot_measurements(out / "measurements.png", sc)
-    if sc.truth is None:
-        return ["observations.tdm", "measurements.png"]
+    return ["observations.tdm"]
+
+
+def _truth_kernel_files(out: Path, sc) -> list[str]:
+    from ..simulation import truth
+
     tmp = out / ".kernels"
     truth.write_kernels(sc.truth, tmp / "truth.bsp", tmp / "truth.bc", tmp / "truth.tsc")
     for name in ("truth.bsp", "truth.bc", "truth.tsc"):
         files.write_bytes(out / name, (tmp / name).read_bytes())
         (tmp / name).unlink()
     tmp.rmdir()
-    return ["observations.tdm", "measurements.png", "truth.bsp", "truth.bc", "truth.tsc"]
+    return ["truth.bsp", "truth.bc", "truth.tsc"]
 
 
 _WRITER_SCENARIO: list = []  # the scenario the writing process was started with (its own copy, never pickled)
 
 
-def _timed_scenario_files(out: Path, sc) -> tuple[list[str], float]:
-    """The writing process's first call (background.Deferred): the scenario files."""
+def _timed_scenario_files(sc, shared) -> tuple[list[str], float]:
+    """The writing process's first call (background.Deferred): the scenario files it gets to first (Shared)."""
     _WRITER_SCENARIO[:] = [sc]
     t = time.perf_counter()
-    return write_scenario_files(out, sc), time.perf_counter() - t
+    return [name for names in shared.run_front() for name in names], time.perf_counter() - t
 
 
 def _estimate_figures(out: Path, est, score, rtn_figure: str) -> None:
@@ -263,14 +292,12 @@ def _cmd_run(args) -> int:
     stages = {}
     with folder.OutputFolder(args.out) as out:
         sc = _timed_scenario(run, problem, stages, checked)
-        with background.Deferred(_timed_scenario_files, out.path, sc) as writer:  # beside the OD problem
+        shared = background.Shared(scenario_file_calls(out.path, sc))
+        with background.Deferred(_timed_scenario_files, sc, shared) as writer:  # beside the OD problem
             prob = _timed_od_problem(sc, stages)  # and the estimate
             est = solve(prob, run, run.estimator, progress)
             stages["estimate_s"] = est.solve_time_s
             summary, score = summarize(est, sc)
-            t = time.perf_counter()
-            written, stages["scenario_files_s"] = writer.result()  # its own time, off the critical path
-            stages["scenario_files_wait_s"] = time.perf_counter() - t  # what the run waited for it after the estimate
             summary.update({"problem": problem.name, "config": str(args.config), "seed": run.seed, "dsn": run.dsn,
                             "measurements": list(run.measurements), "counts": sc.used.counts(),
                             "dropped_outside_arc": sc.dropped})
@@ -287,8 +314,15 @@ def _cmd_run(args) -> int:
                             w_sc_mps2=est.w_sc_mps2, sigma_rtn_m=score["sigma_rtn_m"], **scored,
                             **{f"edited_{k}": v for k, v in edited.items()})
             files.write_estimate_products(out.path, est, f"{est.estimator} estimate of {problem.name}, {what}")
+            t_mine = time.perf_counter()
+            mine = [name for names in shared.run_back() for name in names]  # what the writer has not reached
+            t_wait = time.perf_counter()
+            theirs, their_s = writer.result()
+            stages["scenario_files_wait_s"] = time.perf_counter() - t_wait  # what the run waited for them
+            stages["scenario_files_s"] = their_s + (t_wait - t_mine)  # their own time, wherever written
+            written = _listed(mine + theirs)
             drawn.result()
-        stages["write_s"] = time.perf_counter() - t
+        stages["write_s"] = time.perf_counter() - t  # from the estimate to the last product
         stages["total_s"] = time.perf_counter() - t0
         summary["stage_timings_s"] = stages
         files.write_json(out.path / "summary.json", summary)

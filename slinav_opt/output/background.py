@@ -3,8 +3,9 @@
 A run's scenario files (the TDM, the truth kernels, the measurement figure) depend on the scenario alone; drawing
 and formatting them costs about half an estimate, and the estimate keeps one core busy while the other idles. A
 forked child writes them into the same (staging) folder, then draws the estimate's figures (then: matplotlib is
-loaded there already) while the parent writes the estimate's own files; the parent collects the child before it
-commits the folder, so a run's output appears whole or not at all, as before. The child's failure is the parent's: a file
+loaded there already) while the parent writes the estimate's own files, and then takes over those of the
+scenario files the child has not reached (Shared); the parent collects the child before it commits the folder,
+so a run's output appears whole or not at all, as before. The child's failure is the parent's: a file
 that cannot be written is the same OutputError (exit 2), anything else an internal error with the child's
 traceback. Off Linux, or with SLINAV_BACKGROUND_WRITES=off, the writer runs in place.
 """
@@ -15,7 +16,9 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
 import traceback
+from multiprocessing.reduction import ForkingPickler
 
 from .files import OutputError
 
@@ -39,6 +42,16 @@ def _answer(send, fn, args, kwargs) -> bool:
     except BaseException:  # noqa: BLE001 - reported by the parent, which owns the exit code
         send.send(("error", traceback.format_exc()))
     return False
+
+
+def _send(jobs, payload: bytes, before: list) -> None:
+    """Hand a pickled call to the child, after the call before it (a child that has ended drops it)."""
+    for sender in before:
+        sender.join()
+    try:
+        jobs.send_bytes(payload)
+    except OSError:
+        pass
 
 
 def _child(send, jobs, fn, args, kwargs):
@@ -66,6 +79,7 @@ class Deferred:
     def __init__(self, fn, *args, **kwargs):
         self._proc = None
         self._calls, self._outcomes = 1, []
+        self._senders: list[threading.Thread] = []  # the threads handing calls to the child, in order
         ctx = _context()
         if ctx is None:
             self._outcomes.append(_in_place(fn, args, kwargs))
@@ -81,12 +95,15 @@ class Deferred:
         return self._outcome(0)
 
     def then(self, fn, *args, **kwargs) -> "_Later":
-        """fn(*args, **kwargs) in the child after the calls before it (args are pickled to it)."""
+        """fn(*args, **kwargs) in the child after the calls before it (args are pickled to it); returns at once."""
         index, self._calls = self._calls, self._calls + 1
         if self._proc is None:
             self._outcomes.append(_in_place(fn, args, kwargs) if self._alive() else ("error", "the writer failed"))
-        else:
-            self._jobs.send((fn, args, kwargs))
+        else:  # pickled here, handed over by a thread: a child still busy with a call reads it when done
+            sender = threading.Thread(target=_send, args=(self._jobs, ForkingPickler.dumps((fn, args, kwargs)),
+                                                          self._senders[-1:]), daemon=True)
+            self._senders.append(sender)
+            sender.start()
         return _Later(self, index)
 
     def _alive(self) -> bool:
@@ -122,6 +139,8 @@ class Deferred:
             if self._proc.is_alive():
                 self._proc.terminate()
             self._proc.join()
+            for sender in self._senders:  # a call still being handed over fails now that the child is gone
+                sender.join()
             self._recv.close()
             self._jobs.close()
             self._proc = None
@@ -142,3 +161,32 @@ def _in_place(fn, args, kwargs) -> tuple[str, object]:
         return "ok", fn(*args, **kwargs)
     except OutputError as exc:
         return "output", str(exc)
+
+
+class Shared:
+    """Calls that this process or its writing process may make, each made once, by whichever gets to it first:
+    the writer takes them from the front; this process, its own writing done, takes from the back those marked
+    anywhere rather than wait for them. Made before the writer forks: the claims are shared memory.
+
+    calls: (anywhere, fn, args) each; run_front and run_back return the values of the calls they made."""
+
+    def __init__(self, calls):
+        self._calls = list(calls)
+        ctx = _context()
+        self._taken = ctx.Array("b", len(self._calls)) if ctx is not None else None
+        self._mine = [False] * len(self._calls)  # the claims when there is no writing process
+
+    def _claim(self, i: int) -> bool:
+        if self._taken is None:
+            claimed, self._mine[i] = self._mine[i], True
+            return not claimed
+        with self._taken.get_lock():
+            claimed, self._taken[i] = self._taken[i], 1
+            return not claimed
+
+    def run_front(self) -> list:
+        return [fn(*args) for i, (_, fn, args) in enumerate(self._calls) if self._claim(i)]
+
+    def run_back(self) -> list:
+        return [fn(*args) for i, (anywhere, fn, args) in reversed(list(enumerate(self._calls)))
+                if anywhere and self._claim(i)]
