@@ -53,13 +53,15 @@ def _cache_writable() -> bool:
 
 
 def compile_in_background() -> None:
-    """The first run after an install: compile the kernels (~9.5 s of numba JIT) in another process, on the other
-    core, while this one propagates the truth. They land in numba's on-disk cache, where this process finds them
-    when it reaches the filter; if it gets there first it compiles them itself, as it would have anyway."""
+    """The first run after an install: compile the kernels (~9-14 s of numba JIT) in another process, on the other
+    core, while this one checks its input and propagates the truth. They land in numba's on-disk cache, where this
+    process finds them when it reaches the filter; if it gets there first it compiles them itself, as it would have
+    anyway."""
     if os.environ.get("SLINAV_KERNEL_WARMER") or _WARMER or kernels_cached() or not _cache_writable():
         return
     try:
-        _WARMER.append(subprocess.Popen([sys.executable, "-c", "from slinav_opt.estimation import kernels; kernels.warm()"],
+        code = "from slinav_opt.estimation import kernels; kernels._ended_by_sigterm(); kernels.warm()"
+        _WARMER.append(subprocess.Popen([sys.executable, "-c", code],
                                         env={**os.environ, "SLINAV_KERNEL_WARMER": "1"}, stdin=subprocess.DEVNULL,
                                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
     except OSError:
@@ -100,7 +102,6 @@ def await_background() -> None:
 def warm() -> None:
     """Run the kernels once on a tiny chain, through chain.run() itself, so they compile for the argument types of
     real problems (one estimated and one considered parameter)."""
-    _ended_by_sigterm()
     N, npar = 3, 2
     rng = np.random.default_rng(0)
     eye = np.broadcast_to(np.eye(6), (N, 6, 6)).copy()
