@@ -203,3 +203,10 @@ def test_background_kernel_compile_serves_the_filter(tmp_path):
     assert out.returncode == 0, out.stderr
     cached, forward, backward = json.loads(out.stdout.strip().splitlines()[-1])
     assert cached and forward == 1 and backward == 1  # each loaded once from the cache, never compiled here
+    import pickle
+
+    for index in (tmp_path / "numba").rglob("chain.*.nbi"):  # one compile per kernel: no literal-argument twin
+        with index.open("rb") as fh:
+            pickle.load(fh)
+            _stamp, overloads = pickle.loads(fh.read())
+        assert len(overloads) == 1, (index.name, [sig for sig, _target in overloads])

@@ -242,7 +242,7 @@ def _forward(A, B, C, defect, w_next, H, y, sig, bounds, m0, P0, q, edit_sigma):
                         s += HP[i, j] * H[lo + i2, j]
                     S[i, i2] = s
                 S[i, i] += sig[lo + i] * sig[lo + i]
-            nk = 0
+            nk = np.int64(0)  # not the literal 0: numba would compile _cholesky and _cho_solve twice
             for i in range(d):
                 zi = nu[i] / np.sqrt(S[i, i])
                 z_all[lo + i] = zi
