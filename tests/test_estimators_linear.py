@@ -210,3 +210,15 @@ def test_background_kernel_compile_serves_the_filter(tmp_path):
             pickle.load(fh)
             _stamp, overloads = pickle.loads(fh.read())
         assert len(overloads) == 1, (index.name, [sig for sig, _target in overloads])
+
+
+def test_kernels_left_by_an_older_chain_are_not_taken_for_cached(monkeypatch):
+    """After an upgrade numba's index of the chain's kernels names an older chain.py: the first run must then compile
+    them in the background, as after an install, not find them 'cached' and compile them on its critical path."""
+    from slinav_opt.estimation import chain, kernels
+
+    kernels.warm()  # compiled or loaded here: the index matches chain.py as it is
+    assert kernels.kernels_cached()
+    monkeypatch.setattr(chain._forward._cache._cache_file, "_source_stamp", (0.0, 0))  # chain.py changed since
+    assert not kernels.kernels_cached()
+

@@ -33,12 +33,12 @@ _PRECOMPILER: list = []  # the background process compiling the OD problem's mod
 
 
 def kernels_cached() -> bool:
-    """Whether numba's on-disk cache holds the chain's kernels (a later process loads them instead of compiling)."""
+    """Whether numba's on-disk cache holds the chain's kernels for chain.py as it is (a later process loads them
+    instead of compiling). An index an older chain.py left (an upgrade) does not count: numba recompiles then."""
     try:
-        return all(Path(f._cache._cache_file._index_path).is_file()
-                   for f in (chain._forward, chain._backward, chain._consider_one))
-    except AttributeError:  # a numba whose cache is laid out otherwise: assume cached, never spawn
-        return True
+        return all(f._cache._cache_file._load_index() for f in (chain._forward, chain._backward, chain._consider_one))
+    except (AttributeError, OSError, pickle.UnpicklingError, EOFError):  # a numba whose cache is laid out otherwise:
+        return True  # assume cached, never spawn
 
 
 def _cache_writable() -> bool:
