@@ -33,6 +33,7 @@ from slinav_opt.simulation import scenario, truth  # noqa: E402
 from slinav_opt.config import load_run  # noqa: E402
 
 T = time.perf_counter
+BATCH_REPEATS = 3  # batch solves per arc; batch_*_s are those of the median one
 GOALS = {"main_job_s": 4.0, "main_job_warm_s": 2.0, "main_job_first_run_s": 6.0, "truth_s": 1.5, "ephemeris_s": 0.2,
          "write_s": 0.5, "estimate_stage_s": 1.1}  # x batch_total_s of the same run
 
@@ -212,7 +213,10 @@ def solve_arc(problem, run, label, with_ipopt=True):
     t = T()
     op = odproblem.build(sc)
     out["od_problem_s"] = T() - t
-    b = batch.estimate(op, run.batch, edit_sigma=run.edit_sigma)
+    solves = [batch.estimate(op, run.batch, edit_sigma=run.edit_sigma) for _ in range(BATCH_REPEATS)]
+    b = sorted(solves, key=lambda e: e.timings["total_s"])[len(solves) // 2]  # the median solve: every ratio's
+    out["batch_total_runs_s"] = [e.timings["total_s"] for e in solves]  # denominator, not one noisy sample
+    del solves
     tm = b.timings
     out.update(batch_build_s=tm["build_s"], batch_solve_s=tm["solve_s"], batch_covariance_s=tm["covariance_s"],
                batch_total_s=tm["total_s"], batch_iterations=b.iterations, intervals=op.n_intervals)
