@@ -54,7 +54,7 @@ def compiled(fn: ca.Function) -> ca.Function:
     if cc is None or folder is None:
         return fn
     out_dir = Path(folder) / "compiled"
-    serial = _serial_key(fn)
+    serial = function_digest(fn)
     known = _known_library(out_dir, fn.name(), serial)
     if known is not None:
         return known
@@ -119,14 +119,9 @@ def _load(name: str, lib: Path, key: str, warn: bool = True) -> ca.Function | No
 
 
 def function_digest(fn: ca.Function) -> str | None:
-    """A content key of an SX Function (its serialization's hash; None for other Functions): for compiled_for
-    keys of Functions built from it."""
-    return _serial_key(fn)
-
-
-def _serial_key(fn: ca.Function) -> str | None:
-    """A hash of the serialized SX Function (None otherwise: then the code is generated). Only an SX Function
-    serializes faster than its code is generated (a 5,760-interval mapaccum serializes in three times as long)."""
+    """A hash of the serialized SX Function (None otherwise: then the code is generated): the index key of its
+    library, and a content key for compiled_for keys of Functions built from it. Only an SX Function serializes
+    faster than its code is generated (a 5,760-interval mapaccum serializes in three times as long)."""
     if not fn.is_a("SXFunction"):
         return None
     try:
