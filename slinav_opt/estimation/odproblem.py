@@ -136,8 +136,7 @@ def precompile(problem, run, et_start_s: float, et_end_s: float) -> None:
     models.ng_function(filt.plates).fn  # the filter's non-gravitational model along the reference
     compiled.compiled(_step_jacobian(_step_full(step, dynamics.env_width(run.batch.substeps), gm_nom, n_params)))
     for name in run.measurements:
-        fn = observables.delta_v_function() if name == "accelerometer" else _DSN_FUNCTIONS[name](grav)
-        compiled.compiled(_measurement_linearizer(_uniform(name, fn, gm_nom, MENV_WIDTH[name], n_params), n_params))
+        compiled.compiled(_measurement_linearizer(_uniform(name, grav, gm_nom, n_params), n_params))
 
 
 def _accumulated_step(step: ca.Function, n: int) -> ca.Function:
@@ -148,12 +147,15 @@ def _accumulated_step(step: ca.Function, n: int) -> ca.Function:
     return compiled.compiled(build()) if digest is None else compiled.compiled_for("ref", f"{digest}n{n}", build)
 
 
-def _uniform(fn_kind: str, fn: ca.Function, gm_nominal: float, menv_len: int, n_params: int) -> ca.Function:
-    x, w, p, menv = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("p", n_params), ca.SX.sym("menv", menv_len)
+def _uniform(fn_kind: str, grav: ca.Function, gm_nominal: float, n_params: int) -> ca.Function:
+    """(x, w, p, menv) -> the modelled measurement of a block of kind fn_kind (range, doppler, accelerometer):
+    the one Function build() and precompile() both make of it."""
+    x, w, p = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("p", n_params)
+    menv = ca.SX.sym("menv", MENV_WIDTH[fn_kind])
     if fn_kind == "accelerometer":
-        out = fn(w, 1 + p[1], p[2:5], menv)
+        out = observables.delta_v_function()(w, 1 + p[1], p[2:5], menv)
     else:
-        out = fn(x, gm_nominal * (1 + p[0]), menv)
+        out = _DSN_FUNCTIONS[fn_kind](grav)(x, gm_nominal * (1 + p[0]), menv)
     f = ca.Function(f"h_{fn_kind}", [x, w, p, menv], [out])
     assert not f.has_free()
     return f
@@ -295,8 +297,7 @@ def build(scen, progress=None, reference: np.ndarray | None = None, x0_prior: np
         menv = np.hstack([ngbar[k], np.full((len(k), 1), h)])
         sigma_dv = obs.accel_sigma_mps2 * h * run.weights.accelerometer
         blocks.append(MeasBlock("accelerometer", "interval", k, menv, obs.dv_sc_mps[ok], np.full((len(k), 3), sigma_dv),
-                                obs.dv_et_s[ok], _uniform("accelerometer", observables.delta_v_function(), gm_nom,
-                                                          MENV_WIDTH["accelerometer"], len(names))))
+                                obs.dv_et_s[ok], _uniform("accelerometer", grav, gm_nom, len(names))))
     return ODProblem(et_nodes, h, step, env, x_ref, x0_prior, sigma0,
                      run.process_noise_sigma_sc_mps2, gm_nom, sig, est, con, blocks, names, p_prior,
                      x0_true=x0_true, filter_models=filt, ngbar_sc_mps2=ngbar, scenario=scen)
@@ -371,11 +372,10 @@ def _dsn_blocks(scen, eph, et_nodes, x_ref, grav, body, gm_nom, run, a_ng_nodes,
             rows_t.append(t)
         if not rows_idx:
             continue
-        fn = _DSN_FUNCTIONS[name](grav)
         menv = np.vstack(rows_menv)
         assert menv.shape[1] == MENV_WIDTH[name]
         blocks.append(MeasBlock(name, "node", np.concatenate(rows_idx), menv, np.vstack(rows_obs), np.vstack(rows_sig),
-                                np.concatenate(rows_t), _uniform(name, fn, gm_nom, menv.shape[1], n_params)))
+                                np.concatenate(rows_t), _uniform(name, grav, gm_nom, n_params)))
     return blocks
 
 
