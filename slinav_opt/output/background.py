@@ -33,15 +33,14 @@ def _context():
 
 
 def _answer(send, fn, args, kwargs) -> bool:
-    """Run one call and send its outcome; whether it succeeded."""
+    """Run one call and send its outcome (_in_place's, or any other exception's traceback); whether it succeeded."""
     try:
-        send.send(("ok", fn(*args, **kwargs)))
-        return True
-    except OutputError as exc:
-        send.send(("output", str(exc)))
+        outcome = _in_place(fn, args, kwargs)
+        send.send(outcome)
     except BaseException:  # noqa: BLE001 - reported by the parent, which owns the exit code
-        send.send(("error", traceback.format_exc()))
-    return False
+        outcome = ("error", traceback.format_exc())
+        send.send(outcome)
+    return outcome[0] == "ok"
 
 
 def _send(jobs, payload: bytes, before: list) -> None:
@@ -157,6 +156,8 @@ class _Later:
 
 
 def _in_place(fn, args, kwargs) -> tuple[str, object]:
+    """(kind, payload) of one call: ("ok", its value) or ("output", the OutputError's message); other exceptions
+    propagate (in place, a bug is raised as it is)."""
     try:
         return "ok", fn(*args, **kwargs)
     except OutputError as exc:
