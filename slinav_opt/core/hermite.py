@@ -49,42 +49,37 @@ class CubicHermite:
         return out.reshape(xv.shape + self.c.shape[2:])
 
 
+@njit(cache=True, inline="always")  # at numba's level: hermite_row keeps the speed of its own loop
+def _hermite_at(x, breaks, coeffs, nu, out):
+    """out[:] <- the spline (nu = 0) or its derivative (nu = 1) at x: PPoly's interval search and power sum
+    (res + c z prefactor, z = s^(kp - nu))."""
+    n, k = breaks.shape[0], coeffs.shape[0]
+    i = np.searchsorted(breaks, x, side="right") - 1
+    i = min(max(i, 0), n - 2)
+    s = x - breaks[i]
+    for j in range(out.shape[0]):
+        res, z = 0.0, 1.0
+        for kp in range(nu, k):
+            term = coeffs[k - kp - 1, i, j] * z
+            res = res + (term * kp if nu else term)
+            if kp < k - 1:
+                z *= s
+        out[j] = res
+
+
 @njit(cache=True)
 def _hermite_many(x, breaks, coeffs, nu, out):
-    """out[p] <- the spline (nu = 0) or its derivative (nu = 1) at x[p]: PPoly's interval search and power sum
-    (res + c z prefactor, z = s^(kp - nu)); NaN in, NaN out."""
-    n, k = breaks.shape[0], coeffs.shape[0]
+    """out[p] <- _hermite_at(x[p]) for every p; NaN in, NaN out."""
     for p in range(x.shape[0]):
         if math.isnan(x[p]):
             for j in range(coeffs.shape[2]):
                 out[p, j] = math.nan
             continue
-        i = np.searchsorted(breaks, x[p], side="right") - 1
-        i = min(max(i, 0), n - 2)
-        s = x[p] - breaks[i]
-        for j in range(coeffs.shape[2]):
-            res, z = 0.0, 1.0
-            for kp in range(nu, k):
-                term = coeffs[k - kp - 1, i, j] * z
-                res = res + (term * kp if nu else term)
-                if kp < k - 1:
-                    z *= s
-            out[p, j] = res
+        _hermite_at(x[p], breaks, coeffs, nu, out[p])
 
 
 @njit(cache=True)
 def hermite_row(x_s, breaks, coeffs, out):
-    """A CubicHermite (its x and c) at one point x_s into out (3,): the same interval search and power sum as
-    CubicHermite.__call__, so the same numbers, without its per-call work (the truth asks once per stage)."""
-    n = breaks.shape[0]
-    i = np.searchsorted(breaks, x_s, side="right") - 1
-    i = min(max(i, 0), n - 2)
-    s = x_s - breaks[i]
-    k = coeffs.shape[0]
-    for j in range(3):
-        res, z = 0.0, 1.0
-        for kp in range(k):
-            res = res + coeffs[k - kp - 1, i, j] * z
-            if kp < k - 1:
-                z *= s
-        out[j] = res
+    """A CubicHermite (its x and c) at one point x_s into out (3,): CubicHermite.__call__'s arithmetic, without its
+    per-call work (the truth asks once per stage)."""
+    _hermite_at(x_s, breaks, coeffs, 0, out)
